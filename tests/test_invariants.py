@@ -109,3 +109,54 @@ def test_runs_are_bit_for_bit_repeatable_in_parallel():
     assert runs[0][2]["approx"].any()           # the log overflowed: recovered events are repeatable too
     assert np.array_equal(runs[0][0], runs[1][0]) and np.array_equal(runs[0][1], runs[1][1])
     assert np.array_equal(runs[0][2], runs[1][2])
+
+
+def test_bond_frame_update_is_the_exact_rotation():
+    """kernels.rotate_frame (minimal rotation n_old -> n_new, twist, Newton renormalisation)
+    against the reference: Rodrigues of the SPEC, re-projection and exact normalisation;
+    small and large turns and twists (Taylor and trigonometric branches), and a stored
+    axis that is not of unit length (renormalised exactly)."""
+    import taichi as ti
+    from taichi_gcm import backend
+    from taichi_gcm import kernels as K
+    from taichi_gcm.fields import nd_f2
+    backend.ensure_init()
+
+    @ti.kernel
+    def frames(inp: nd_f2, out: nd_f2):
+        for k in range(inp.shape[0]):
+            n_old = ti.Vector([inp[k, 0], inp[k, 1], inp[k, 2]], ti.f64)
+            n_new = ti.Vector([inp[k, 3], inp[k, 4], inp[k, 5]], ti.f64)
+            s = ti.Vector([inp[k, 6], inp[k, 7], inp[k, 8]], ti.f64)
+            r = K.rotate_frame(n_old, n_new, s, inp[k, 9])
+            for c in ti.static(range(3)):
+                out[k, c] = r[c]
+
+    rng = np.random.default_rng(5)
+    rows = []
+    for turn, twist, length in [(1e-7, 1e-8, 1.0), (1e-3, 5e-4, 1.0), (0.3, 0.2, 1.0), (0.9, 2.5, 1.0),
+                                (1e-5, -3e-3, 1.0), (0.1, 0.01, 1.3)] * 20:
+        a = rng.normal(size=3)
+        a /= np.linalg.norm(a)
+        b = a + turn * rng.normal(size=3)
+        b /= np.linalg.norm(b)
+        if a @ b < K.BOND_TURN_COS:
+            continue
+        s = rng.normal(size=3)
+        s -= (s @ a) * a
+        s *= length / np.linalg.norm(s)
+        rows.append(np.r_[a, b, s, twist])
+    inp = np.array(rows)
+    nd_in, nd_out = ti.ndarray(ti.f64, inp.shape), ti.ndarray(ti.f64, (len(inp), 3))
+    nd_in.from_numpy(inp)
+    frames(nd_in, nd_out)
+    got = nd_out.to_numpy()
+    for row, g in zip(inp, got):
+        a, b, s, tw = row[:3], row[3:6], row[6:9], row[9]
+        c, k = a @ b, np.cross(a, b)
+        v = c * s + np.cross(k, s) + (k @ s) / (1 + c) * k            # Rodrigues
+        v = v * np.cos(tw) + np.cross(b, v) * np.sin(tw) + b * (b @ v) * (1 - np.cos(tw))
+        v -= (v @ b) * b
+        v /= np.linalg.norm(v)
+        assert np.abs(g - v).max() < 1e-13, (row, g, v)
+        assert abs(g @ b) < 1e-14 and abs(np.linalg.norm(g) - 1.0) < 1e-14
