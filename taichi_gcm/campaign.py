@@ -98,9 +98,10 @@ def run_campaign(settings: CampaignSettings, out_dir, workers: int = 1, schedule
 
 def finished_result(req: RunRequest, run_dir) -> dict | None:
     """The result.json a previous campaign left in ``run_dir`` if it is a finished run
-    of this very request (same test, set, assembly, confinement, layout, rate, damping);
+    of this very request (same test, set, assembly, confinement, layout, rate, damping;
+    a run the strain cap stopped counts only if its cap was at least the request's);
     None otherwise, so a restarted campaign redoes only what is missing."""
-    from .protocol import DEFAULT_RATE
+    from .protocol import DEFAULT_RATE, LoadSettings
     path = Path(run_dir) / "result.json"
     try:
         res = json.loads(path.read_text())
@@ -113,6 +114,9 @@ def finished_result(req: RunRequest, run_dir) -> dict | None:
             and math.isclose(res.get("confinement_MPa", -1.0), req.confinement_MPa, abs_tol=1e-9)
             and math.isclose(res.get("rate_m_per_step", -1.0), rate, rel_tol=1e-9)
             and math.isclose(res.get("alpha", -1.0), req.alpha, rel_tol=1e-12))
+    if same and res.get("status") == "strain cap":
+        cap = LoadSettings(max_strain=req.max_strain).max_strain_for(req.test)
+        same = res.get("load_settings", {}).get("max_strain", 0.0) >= cap * (1 - 1e-12)
     return res if same else None
 
 

@@ -73,7 +73,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="run a rate above 20x the paper's (refused otherwise: rate-dependent results)")
     run.add_argument("--alpha", type=float, default=0.7, help="local damping coefficient (default 0.7)")
     run.add_argument("--stop-fraction", type=float, default=0.7, help="stop below this fraction of peak")
-    run.add_argument("--max-strain", type=_positive(float, "--max-strain"), default=0.02)
+    run.add_argument("--max-strain", type=_positive(float, "--max-strain"), default=None,
+                     help="stop at this axial strain (default 0.02; triaxial 0.06)")
     run.add_argument("--max-steps", type=_positive(int, "--max-steps"), default=None)
     run.add_argument("--record-every", type=_positive(int, "--record-every"), default=100)
     run.add_argument("--threads", type=_positive(int, "--threads"), default=None)

@@ -25,7 +25,7 @@ class RunRequest:
     rate: float | None = None
     alpha: float = 0.7
     stop_fraction: float = 0.7
-    max_strain: float = 0.02
+    max_strain: float | None = None        # None: the test's default (protocol.DEFAULT_MAX_STRAIN)
     max_steps: int | None = None
     record_every: int = 100
     allow_fast_rate: bool = False
@@ -120,8 +120,9 @@ def check_request(req: RunRequest, checkpoint_every: int | None = None) -> Check
         _finite_number("--rate", req.rate, 0.0, lo_open=True, hint=" m per step")
     _finite_number("--stop-fraction", req.stop_fraction, 0.0, 1.0, lo_open=True, hi_open=True,
                    hint=" (a fraction of the peak: 0.7 = 70 %)")
-    _finite_number("--max-strain", req.max_strain, 0.0, MAX_STRAIN_CAP, lo_open=True,
-                   hint=" (a fraction: 0.02 = 2 %)")
+    if req.max_strain is not None:
+        _finite_number("--max-strain", req.max_strain, 0.0, MAX_STRAIN_CAP, lo_open=True,
+                       hint=" (a fraction: 0.02 = 2 %)")
     if req.max_steps is not None:
         _count("--max-steps", req.max_steps)
     _count("--record-every", req.record_every, 1, MAX_RECORD_EVERY)

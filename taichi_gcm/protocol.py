@@ -32,6 +32,9 @@ from .scenes.labtest import LabScene
 from .solver import Solver
 
 DEFAULT_RATE = {"uniaxial": 0.25e-8, "triaxial": 0.25e-8, "brazilian": 0.75e-9}   # m per step
+# strain caps: a confined specimen peaks late (GCM-A1 at 40 MPa on `small`: 2.6% strain, and
+# 70% of the peak at 4.4%; at a 2% cap most triaxial runs had no peak, docs/table2.md)
+DEFAULT_MAX_STRAIN = {"uniaxial": 0.02, "triaxial": 0.06, "brazilian": 0.02}
 
 
 @dataclass(frozen=True)
@@ -41,7 +44,8 @@ class LoadSettings:
     rate          : platen speed (default: the paper's 0.25e-8 compression, 0.75e-9 Brazilian)
     confinement   : confining stress of the triaxial test [Pa]
     stop_fraction : stop when the stress falls below this fraction of the peak
-    max_strain    : stop at this axial strain (Brazilian: platen displacement / D)
+    max_strain    : stop at this axial strain (Brazilian: platen displacement / D); default
+                    2% (uniaxial, Brazilian), 6% (triaxial)
     max_steps     : stop after this many loading steps (None: no cap)
     record_every  : steps between measurements
     servo_gain    : membrane / isotropic servo gain (0 < gain < 1)
@@ -57,7 +61,7 @@ class LoadSettings:
     rate: float | None = None
     confinement: float = 0.0
     stop_fraction: float = 0.7
-    max_strain: float = 0.02
+    max_strain: float | None = None
     max_steps: int | None = None
     record_every: int = 100
     servo_gain: float = 0.3
@@ -67,6 +71,9 @@ class LoadSettings:
 
     def rate_for(self, test: str) -> float:
         return DEFAULT_RATE[test] if self.rate is None else float(self.rate)
+
+    def max_strain_for(self, test: str) -> float:
+        return DEFAULT_MAX_STRAIN[test] if self.max_strain is None else float(self.max_strain)
 
     def validate(self, test: str, geometry: dict | None = None) -> None:
         """Refuse impossible settings; with ``geometry``, also a rate that would crush the
@@ -398,7 +405,7 @@ class _Driver:
             if cracks > 0 and self.peak > 0 and stress < ld.stop_fraction * self.peak:
                 self.reason = "post-peak"
                 break
-            if strain >= ld.max_strain:
+            if strain >= ld.max_strain_for(self.sc.test):
                 self.reason = "strain cap"
                 break
             if ld.max_steps is not None and self.load_steps >= ld.max_steps:
@@ -445,7 +452,8 @@ def _result(scene: LabScene, load: LoadSettings, solver: Solver, history: Histor
                                     membrane_panels=int(len(scene.membrane)), servo=m.servo,
                                     unbonded_contacts=m.contacts, quasi_static=m.quasi_static)
     res["neighbour_rebuilds"] = solver.rebuilds
-    res["load_settings"] = asdict(load)
+    res["load_settings"] = dict(asdict(load), rate=load.rate_for(scene.test),
+                                max_strain=load.max_strain_for(scene.test))
     from .backend import current_settings
     from .study import study_error_bound
     res["settings"] = dict(layout=m.layout_name, rate_m_per_step=res["rate_m_per_step"], alpha=m.alpha,

@@ -93,3 +93,28 @@ def test_a_run_still_hardening_at_the_strain_cap_is_left_out_of_the_fit():
     assert row["peaks"]["sigma3_MPa"] == [0.0, 10.0] and row["no_peak_confinements_MPa"] == [40.0]
     assert row["mohr_coulomb"]["N"] == pytest.approx(4.0)
     assert "no peak within the strain cap" in format_markdown({"sets": {"GCM-A1": row}})
+
+
+def test_strain_caps_default_per_test_and_a_shorter_capped_run_is_redone(tmp_path):
+    """Triaxial runs peak late (6% default cap, 2% for the others); a restarted campaign
+    does not reuse a run the strain cap stopped below the cap now asked for, but keeps a
+    capped run whose cap was at least as large, and any run that ended post-peak."""
+    import json
+    from dataclasses import replace
+    from taichi_gcm.campaign import finished_result
+    from taichi_gcm.labrun import RunRequest
+    from taichi_gcm.protocol import LoadSettings
+    assert LoadSettings().max_strain_for("triaxial") == 0.06
+    assert LoadSettings().max_strain_for("uniaxial") == LoadSettings().max_strain_for("brazilian") == 0.02
+    assert LoadSettings(max_strain=0.01).max_strain_for("triaxial") == 0.01
+    req = RunRequest(test="triaxial", params="GCM-A1", assembly="small", confinement_MPa=40.0, rate=1e-8)
+    base = dict(test="triaxial", params="GCM-A1", assembly="small", layout="gcm5", confinement_MPa=40.0,
+                rate_m_per_step=1e-8, alpha=0.7)
+    for status, cap, reused in [("strain cap", 0.02, False), ("strain cap", 0.06, True),
+                                ("strain cap", 0.08, True), ("post-peak", 0.02, True)]:
+        (tmp_path / "result.json").write_text(json.dumps(dict(base, status=status,
+                                                              load_settings=dict(max_strain=cap))))
+        assert (finished_result(req, tmp_path) is not None) == reused, (status, cap)
+    (tmp_path / "result.json").write_text(json.dumps(dict(base, status="strain cap",
+                                                          load_settings=dict(max_strain=0.02))))
+    assert finished_result(replace(req, max_strain=0.02), tmp_path) is not None
