@@ -284,13 +284,16 @@ class Solver:
                      + 0.5 * np.sum(m.host["inertia"][free] * np.sum(w[free] ** 2, 1)))
 
     def elastic_energy(self) -> float:
-        """Energy stored in the bond points' springs [J] (exact for linear, intact points)."""
+        """Energy stored in the bond points' springs [J]: normal ``kn U^2 / 2`` (a cracked
+        point stores none in tension: it carries no tensile force) and shear ``|Fs|^2 / 2 ks``."""
         m = self.model
         if not m.n_bonds:
             return 0.0
         c, lay = m.host["bond_const"], m.host["layout"]
         pf = self.state.numpy("point_f")[: m.n_bonds]
         U, fs = pf[..., K.PT_U], pf[..., K.PT_FS:]
+        intact = self.state.numpy("point_int")[: m.n_bonds, :, K.PI_STATE] == K.POINT_INTACT
+        U = np.where(intact | (U > 0), U, 0.0)
         w = lay[None, :, 2]
         kn = np.where(U < 0, c[:, K.BC_KN_T, None], c[:, K.BC_KN, None]) * w
         ks = c[:, K.BC_KS, None] * w

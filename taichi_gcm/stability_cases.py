@@ -477,24 +477,12 @@ def _fragments_count(sv):
     return connected_components(g, directed=False)[0]
 
 
-def _bond_energy(sv):
-    """Energy in the bond points' springs [J]; a cracked point stores only compression
-    (``Solver.elastic_energy`` counts every point as intact)."""
-    m = sv.model
-    c, w = m.host["bond_const"], m.host["layout"][None, :, 2]
-    pf = sv.state.numpy("point_f")[: m.n_bonds]
-    cracked = sv.state.numpy("point_int")[: m.n_bonds, :, K.PI_STATE] != K.POINT_INTACT
-    U = np.where(cracked, np.maximum(pf[..., K.PT_U], 0.0), pf[..., K.PT_U])
-    kn = np.where(U < 0, c[:, K.BC_KN_T, None], c[:, K.BC_KN, None]) * w
-    return float(0.5 * np.sum(kn * U ** 2) + 0.5 * np.sum(np.sum(pf[..., K.PT_FS:] ** 2, -1) / (c[:, K.BC_KS, None] * w)))
-
-
 def _energy(sv):
     """Kinetic (mean of the half-step velocities around the current step) + bond elastic
     energy [J]; takes one step. Unbonded-contact springs are not counted (a lower value)."""
     m = sv.model
     free = m.host["kind"] == 0
-    v0, w0, pe = sv.state.velocities(), sv.state.spins(), _bond_energy(sv)
+    v0, w0, pe = sv.state.velocities(), sv.state.spins(), sv.elastic_energy()
     sv.step(1)
     v, w = 0.5 * (v0 + sv.state.velocities()), 0.5 * (w0 + sv.state.spins())
     return pe + 0.5 * np.sum((m.host["mass"] * np.sum(v ** 2, 1))[free]) + \

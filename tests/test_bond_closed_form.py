@@ -105,3 +105,17 @@ def test_rings_converge_to_the_uniform_disc():
     assert errors == sorted(errors, reverse=True)
     assert errors[-1] < 0.15 and errors[0] > 0.3
     assert disc_moments(parse_layout("gcm5"))[1] / 0.25 == pytest.approx(1.6)
+
+
+@pytest.mark.parametrize("layout", ["pcm", "gcm5"])
+def test_elastic_energy_of_a_stretched_and_of_a_broken_bond(layout):
+    """Intact and stretched by delta: Kn delta^2 / 2. Pulled on past its tensile strength:
+    every point cracks in tension and the bond stores nothing, however far it is pulled."""
+    sv = make_pair(A1, layout)
+    delta = 1e-9
+    drive(sv, 10, v_b=[delta / 10, 0, 0])
+    assert sv.elastic_energy() == pytest.approx(0.5 * KN * delta ** 2, rel=1e-9)
+    crack = 2 * A1.sigma_t * np.pi * R ** 2 / KN                  # twice the strength's opening
+    drive(sv, 10, v_b=[crack / 10, 0, 0])
+    assert np.all(sv.state.numpy("point_int")[:1, :, K.PI_STATE] == K.POINT_TENSION)
+    assert sv.elastic_energy() == 0.0
