@@ -259,6 +259,8 @@ def build_wall_lists(particle_const: nd_f2, wall_geom: nd_v3_2, wall_const: nd_f
                 count[i] += 1
         for w in range(n_walls):
             wall[w, W_XREF] = wall[w, W_X]
+        for i in range(n_part):                 # the reference of the next rebuild test (also
+            particle[i, P_XREF] = particle[i, P_X]   # set by the contact search, if the scene has one)
         count[0] = total
 
 

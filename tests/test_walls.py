@@ -52,3 +52,21 @@ def test_servo_wall_holds_its_target_for_soft_and_stiff_contacts(modulus):
     sv.state.set_servo([0], target, 0.3)
     sv.step(400)
     assert sv.state.wall_forces()[0] == pytest.approx(target, rel=1e-6)
+
+
+@pytest.mark.parametrize("contacts", [False, True])
+def test_wall_lists_are_rebuilt_only_when_something_moved_half_a_skin(contacts):
+    """A platen loading a bonded cube, with and without the unbonded-contact search: the
+    candidate lists are rebuilt once per half skin of platen travel, not at every check."""
+    from taichi_gcm.scenes.cube import lattice_cube
+    x, r, edges = lattice_cube(3, seed=1)
+    b = ModelBuilder()
+    b.add_particles(x, r)
+    b.add_bonds(edges, A1)
+    top = float((x[:, 2] + r).max())
+    b.add_wall((0, 0, float((x[:, 2] - r).min())), (0, 0, 1), modulus=A1.E_compression)
+    b.add_wall((0, 0, top), (0, 0, -1), velocity=(0, 0, -2e-9), modulus=A1.E_compression)
+    sv = Solver(b.finalize(mode="quasi-static", skin=1e-6, contacts=contacts))
+    sv.sync_every = 20
+    sv.step(2000)                            # 4e-6 m of platen travel: 8 half skins, 100 checks
+    assert 8 <= sv.rebuilds <= 25            # before the fix, without contacts: 95 (every check)
