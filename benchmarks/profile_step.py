@@ -52,7 +52,7 @@ def main(argv=None) -> int:
                     wall_load: nd_f2, flags: nd_i, contact_vec: nd_v3_2, contact_csr: nd_i, wall_lists: nd_i):
         K.integrate_phase(csr, bond_const, bond_vec, contact_csr, contact_vec, contact_const, has_contacts,
                           particle_const, particle_kind, wall_geom, wall_const, dt, alpha, max_move, step,
-                          quasi_static, has_walls, False, False, False, particle, wall, flags, wall_load,
+                          quasi_static, has_walls, False, False, False, False, particle, wall, flags, wall_load,
                           wall_lists)
 
     @ti.kernel

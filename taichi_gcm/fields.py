@@ -70,6 +70,11 @@ N_WALL_CONST = 4
 # wall_load (W,4) columns: normal force of the particles on the wall [N], summed contact
 # stiffness [N/m] (both outputs), servo target force [N] and gain (0 = not servo-driven)
 WL_FORCE, WL_KSUM, WL_TARGET, WL_GAIN = range(4)
+# then WALL_CHUNKS (force, stiffness) pairs: partial sums of fixed chunks of each wall's
+# candidate list (the parallel deterministic wall reaction, kernels.integrate_phase)
+WL_PARTIAL = 4
+WALL_CHUNKS = 64
+N_WALL_LOAD = WL_PARTIAL + 2 * WALL_CHUNKS
 
 nd_f = ti.types.ndarray(dtype=f64, ndim=1)
 nd_f2 = ti.types.ndarray(dtype=f64, ndim=2)

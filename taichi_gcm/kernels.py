@@ -221,6 +221,27 @@ def wall_overlap(x: vec3, r: f64, wx: vec3, wn: vec3, e1: vec3, e2: vec3, h1: f6
 
 
 @ti.func
+def wall_sum(w, k0, k1, particle: ti.template(), particle_const: ti.template(), wall: ti.template(),
+             wall_geom: ti.template(), wall_const: ti.template(), wall_lists: ti.template()):
+    """Normal force [N] and contact stiffness [N/m] of entries k0..k1-1 of wall w's
+    candidate list, summed in list (particle index) order."""
+    pi = 3.141592653589793
+    n_walls = wall.shape[0]
+    total, ksum = 0.0, 0.0
+    kmod = wall_const[w, WC_KMOD]
+    for k in range(k0, k1):
+        i = wall_lists[n_walls + 1 + k]
+        ov = wall_overlap(particle[i, P_X], particle_const[i, PC_R], wall[w, W_X],
+                          wall_geom[w, WG_N], wall_geom[w, WG_E1], wall_geom[w, WG_E2],
+                          wall_const[w, WC_HALF1], wall_const[w, WC_HALF2])
+        if ov > 0.0:
+            kw = kmod * pi * particle_const[i, PC_R]
+            total += kw * ov
+            ksum += kw
+    return total, ksum
+
+
+@ti.func
 def integrate_phase(csr: ti.template(), bond_const: ti.template(), bond_vec: ti.template(),
                     contact_csr: ti.template(), contact_vec: ti.template(), contact_const: ti.template(),
                     has_contacts: ti.template(),
@@ -228,32 +249,47 @@ def integrate_phase(csr: ti.template(), bond_const: ti.template(), bond_vec: ti.
                     wall_geom: ti.template(), wall_const: ti.template(),
                     dt: f64, alpha: f64, max_move: f64, step: ti.i32,
                     quasi_static: ti.template(), has_walls: ti.template(), has_external: ti.template(),
-                    has_servo: ti.template(), serial: ti.template(), particle: ti.template(),
-                    wall: ti.template(), flags: ti.template(), wall_load: ti.template(),
-                    wall_lists: ti.template()):
+                    has_servo: ti.template(), serial: ti.template(), parallel_walls: ti.template(),
+                    particle: ti.template(), wall: ti.template(), flags: ti.template(),
+                    wall_load: ti.template(), wall_lists: ti.template()):
     """Wall reactions, then per particle: gather of its bonds (CSR, fixed order), wall
     contacts, scaled or real masses, damping and the centred-difference update; then the
     walls move. ``particle[:, P_F/P_M]`` keep the contact force and moment of the step."""
     pi = 3.141592653589793
     n_walls = wall.shape[0]
     n_particles = particle.shape[0]
-    # 1. wall reactions: each wall sums its particles in index order (deterministic)
+    # 1. wall reactions, deterministic: each wall sums its particles in index order
     if ti.static(has_walls):
-        ti.loop_config(serialize=True)
-        for w in range(n_walls):
-            total, ksum = 0.0, 0.0
-            kmod = wall_const[w, WC_KMOD]
-            for k in range(wall_lists[w], wall_lists[w + 1]):
-                i = wall_lists[n_walls + 1 + k]
-                ov = wall_overlap(particle[i, P_X], particle_const[i, PC_R], wall[w, W_X],
-                                  wall_geom[w, WG_N], wall_geom[w, WG_E1], wall_geom[w, WG_E2],
-                                  wall_const[w, WC_HALF1], wall_const[w, WC_HALF2])
-                if ov > 0.0:
-                    kw = kmod * pi * particle_const[i, PC_R]
-                    total += kw * ov
-                    ksum += kw
-            wall_load[w, WL_FORCE] = total
-            wall_load[w, WL_KSUM] = ksum
+        if ti.static(parallel_walls):
+            # fixed chunks of each wall's list summed in parallel, then the chunks in order:
+            # the same bits for any thread count (a GPU would otherwise sum a platen's
+            # ~N/16 candidates on one thread)
+            if ti.static(serial):
+                ti.loop_config(serialize=True)
+            for w, j in ti.ndrange(n_walls, WALL_CHUNKS):
+                lo, hi = wall_lists[w], wall_lists[w + 1]
+                size = (hi - lo + WALL_CHUNKS - 1) // WALL_CHUNKS
+                start = lo + j * size
+                total, ksum = wall_sum(w, start, ti.min(hi, start + size), particle, particle_const,
+                                       wall, wall_geom, wall_const, wall_lists)
+                wall_load[w, WL_PARTIAL + 2 * j] = total
+                wall_load[w, WL_PARTIAL + 2 * j + 1] = ksum
+            if ti.static(serial):
+                ti.loop_config(serialize=True)
+            for w in range(n_walls):
+                total, ksum = 0.0, 0.0
+                for j in range(WALL_CHUNKS):
+                    total += wall_load[w, WL_PARTIAL + 2 * j]
+                    ksum += wall_load[w, WL_PARTIAL + 2 * j + 1]
+                wall_load[w, WL_FORCE] = total
+                wall_load[w, WL_KSUM] = ksum
+        else:
+            ti.loop_config(serialize=True)
+            for w in range(n_walls):
+                total, ksum = wall_sum(w, wall_lists[w], wall_lists[w + 1], particle, particle_const,
+                                       wall, wall_geom, wall_const, wall_lists)
+                wall_load[w, WL_FORCE] = total
+                wall_load[w, WL_KSUM] = ksum
     # 2. particles
     if ti.static(serial):
         ti.loop_config(serialize=True)
@@ -385,6 +421,7 @@ def advance(
         n_points: ti.template(), bilinear: ti.template(), quasi_static: ti.template(),
         has_bonds: ti.template(), has_walls: ti.template(), has_external: ti.template(),
         has_servo: ti.template(), has_contacts: ti.template(), serial: ti.template(),
+        parallel_walls: ti.template(),
         # state (read and written)
         particle: nd_v3_2, bond_vec: nd_v3_2, point_f: nd_f3, point_int: nd_i3,
         wall: nd_v3_2, wall_load: nd_f2, flags: nd_i, log: nd_f2,
@@ -398,7 +435,7 @@ def advance(
     integrate_phase(csr, bond_const, bond_vec, contact_csr, contact_vec, contact_const, has_contacts,
                     particle_const, particle_kind, wall_geom, wall_const,
                     dt, alpha, max_move, step, quasi_static, has_walls, has_external, has_servo,
-                    serial, particle, wall, flags, wall_load, wall_lists)
+                    serial, parallel_walls, particle, wall, flags, wall_load, wall_lists)
     if ti.static(has_bonds):
         bond_phase(bond_ab, bond_const, layout, particle_const, particle, dt, step + 1, n_points,
                    bilinear, serial, bond_vec, point_f, point_int, flags, log)

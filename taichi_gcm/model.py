@@ -124,7 +124,7 @@ class State:
             "point_f": to_nd(np.zeros((M, P, 3)), f64),
             "point_int": to_nd(point_int, i32),
             "wall": to_nd(wall, f64, 3),
-            "wall_load": to_nd(np.zeros((W, 4)), f64),
+            "wall_load": to_nd(np.zeros((W, K.N_WALL_LOAD)), f64),
             "flags": to_nd(flags, i32),
         }
         state = cls(nd)

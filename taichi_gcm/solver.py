@@ -25,13 +25,20 @@ class Solver:
     gather, damping, centred differences) -> walls move."""
 
     def __init__(self, model: Model, state: State | None = None, sync_every: int = 200,
-                 serial: bool | None = None):
+                 serial: bool | None = None, parallel_walls: bool | None = None):
         self.model = model
         self.state = state if state is not None else model.state()
         self.sync_every = int(sync_every)
         # one thread below this much work: a parallel loop costs ~0.1 ms to dispatch
         work = model.n_bonds * model.n_points + model.n_particles
         self.serial = work < SERIAL_BELOW if serial is None else bool(serial)
+        # wall reactions in parallel chunks (same bits for any thread count): on a GPU, where
+        # one thread per wall would sum a platen's ~N/16 candidates alone; on the CPU the
+        # serial per-wall sum is cheaper than another parallel loop's dispatch
+        if parallel_walls is None:
+            from .backend import current_arch
+            parallel_walls = current_arch() not in (None, "cpu")
+        self.parallel_walls = bool(parallel_walls)
         self.rebuilds = 0                    # neighbour-search rebuilds so far
         self.overruns = 0                    # rebuilds that came late (a particle moved > skin)
         if model.contacts or model.n_walls:
@@ -50,7 +57,7 @@ class Solver:
                           mn["particle_kind"], mn["csr"], mn["wall_geom"], mn["wall_const"], mn["contact_const"],
                           m.dt, m.alpha, m.max_move)
             flags = (m.n_points, m.bilinear, m.quasi_static, m.n_bonds > 0, m.n_walls > 0,
-                     m.external_forces, m.servo, m.contacts, self.serial)
+                     m.external_forces, m.servo, m.contacts, self.serial, self.parallel_walls)
             args_state = (sn["particle"], sn["bond_vec"], sn["point_f"], sn["point_int"], sn["wall"],
                           sn["wall_load"], sn["flags"], sn["log"], sn["contact_pair"], sn["contact_vec"],
                           sn["contact_csr"], sn["wall_lists"])

@@ -70,3 +70,32 @@ def test_wall_lists_are_rebuilt_only_when_something_moved_half_a_skin(contacts):
     sv.sync_every = 20
     sv.step(2000)                            # 4e-6 m of platen travel: 8 half skins, 100 checks
     assert 8 <= sv.rebuilds <= 25            # before the fix, without contacts: 95 (every check)
+
+
+@pytest.mark.parametrize("serial", [True, False])
+def test_parallel_chunked_wall_reaction_equals_the_serial_sum(serial):
+    """The GPU path of the wall reaction (fixed chunks of each wall's candidate list summed
+    in parallel, then in order) against the serial per-wall sum and the closed form
+    sum_i k_w overlap_i, for 1,000 prescribed particles pressed into one platen (chunks of
+    16 candidates) and a few on a second one (chunks of 0 or 1)."""
+    rng = np.random.default_rng(2)
+    n = 1000
+    xy = rng.uniform(-0.05, 0.05, size=(n, 2))
+    r = rng.uniform(0.8e-3, 1.2e-3, size=n)
+    ov = rng.uniform(0.0, 2e-6, size=n)
+    x = np.c_[xy, r - ov]                                # overlap ov with the plane z = 0
+    x[:5, 2] = 1.0 - r[:5] + ov[:5]                      # five against a second wall at z = 1
+    b = ModelBuilder()
+    b.add_particles(x, r, kind=[1] * n)
+    b.add_wall((0, 0, 0), (0, 0, 1), modulus=A1.E_compression, stiffness_factor=1.0)
+    b.add_wall((0, 0, 1.0), (0, 0, -1), modulus=A1.E_compression, stiffness_factor=0.5)
+    model = b.finalize(mode="quasi-static", skin=1e-5)
+    forces = {}
+    for parallel in (False, True):
+        sv = Solver(model, serial=serial, parallel_walls=parallel)
+        sv.step(2)
+        forces[parallel] = sv.state.wall_forces()
+    expect = [np.sum(A1.E_compression * np.pi * r[5:] * ov[5:]),
+              np.sum(0.5 * A1.E_compression * np.pi * r[:5] * ov[:5])]
+    assert forces[False] == pytest.approx(expect, rel=1e-9)          # overlaps from positions: round-off
+    assert forces[True] == pytest.approx(forces[False], rel=1e-13)
