@@ -1,11 +1,12 @@
 """Gather lab-test run directories into docs/table2.json and the tables of docs/table2.md.
 
     python tools/table2_docs.py --small runs/table2-small \
-        --coarse runs/coarse-uniaxial-A1 runs/coarse-brazilian-A1 runs/coarse-triaxial-10-A1-r4 ...
+        --full runs/coarse-uniaxial-A1 runs/coarse-brazilian-A1 runs/table2-fine-B/* ...
 
 --small: a `taichi-gcm table2` output directory: every finished run directory in it.
---coarse: run directories (any mix of uniaxial, triaxial, Brazilian runs, possibly at different
-rates). Both are summarised like a campaign (Mohr-Coulomb over the uniaxial and the triaxial
+--full (alias --coarse): run directories of the paper's full-size specimens (coarse and fine;
+any mix of sets, of uniaxial, triaxial and Brazilian runs, possibly at different rates;
+directories without a result.json are skipped). Both are summarised like a campaign (Mohr-Coulomb over the uniaxial and the triaxial
 peaks; a run still hardening at its strain cap has no peak and stays out of the fit). Prints the
 markdown tables; writes docs/table2.json.
 """
@@ -21,6 +22,7 @@ from taichi_gcm.runio import write_json
 
 
 def table_from_runs(dirs: list[str]) -> dict:
+    dirs = [d for d in dirs if (Path(d) / "result.json").is_file()]
     results = [json.loads((Path(d) / "result.json").read_text()) for d in dirs]
     names = sorted({r["params"] for r in results})
     runs = [RunRequest(test=r["test"], params=r["params"], assembly=r["assembly"],
@@ -37,13 +39,13 @@ def table_from_runs(dirs: list[str]) -> dict:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--small", required=True)
-    ap.add_argument("--coarse", nargs="+", required=True)
+    ap.add_argument("--full", "--coarse", dest="full", nargs="+", required=True)
     ap.add_argument("--out", default="docs/table2.json")
     args = ap.parse_args(argv)
     small = table_from_runs(sorted(str(p.parent) for p in Path(args.small).glob("*/result.json")))
-    coarse = table_from_runs(args.coarse)
-    write_json(Path(args.out), dict(coarse=coarse, small=small))
-    print("## coarse\n\n" + format_markdown(coarse) + "\n## small\n\n" + format_markdown(small))
+    full = table_from_runs(args.full)
+    write_json(Path(args.out), dict(full=full, small=small))
+    print("## full size\n\n" + format_markdown(full) + "\n## small\n\n" + format_markdown(small))
     return 0
 
 
