@@ -97,7 +97,9 @@ class ModelBuilder:
         ``velocity``. Contact stiffness with a particle of radius R is
         ``stiffness_factor * E * pi * R`` (SPEC §5) where E is ``modulus`` or the bonds'
         compression modulus. ``half1``/``half2`` > 0 bound the wall to a panel of that
-        half-extent along ``axis1`` and ``normal x axis1``. Returns the wall index."""
+        half-extent along ``axis1`` and ``normal x axis1``. ``vmax`` caps a servo-driven
+        wall's travel [m per step, in both modes]; ``velocity`` is in m/s (m per step in
+        quasi-static mode, where dt = 1). Returns the wall index."""
         n = np.asarray(normal, np.float64)
         if not np.all(np.isfinite(n)) or np.linalg.norm(n) == 0:
             raise InputError(f"wall normal must be a finite non-zero vector, got {normal}")

@@ -64,7 +64,7 @@ BOND_TURN_COS = 0.5
 POINT_INTACT, POINT_TENSION, POINT_SHEAR = 0, 1, 2
 
 # wall_const columns: stiffness modulus factor*E_c [Pa], half extents of the panel
-# along wall_e1 / wall_e2 [m] (<= 0 means unbounded), servo speed limit [m/s]
+# along wall_e1 / wall_e2 [m] (<= 0 means unbounded), servo travel limit [m per step]
 WC_KMOD, WC_HALF1, WC_HALF2, WC_VMAX = range(4)
 N_WALL_CONST = 4
 # wall_load (W,4) columns: normal force of the particles on the wall [N], summed contact

@@ -401,7 +401,7 @@ def integrate_phase(csr: ti.template(), bond_const: ti.template(), bond_vec: ti.
                         # force error through the wall's current contact stiffness, times
                         # the gain (< 1), so it is stable for any material stiffness
                         err = wall_load[w, WL_TARGET] - wall_load[w, WL_FORCE]
-                        vmax = wall_const[w, WC_VMAX]
+                        vmax = wall_const[w, WC_VMAX] / dt          # the limit is per step
                         vn = vmax * ti.math.sign(err)
                         ksum = wall_load[w, WL_KSUM]
                         if ksum > 0.0:

@@ -385,7 +385,8 @@ class _Driver:
 
     def load_start(self):
         st, sc = self.sv.state, self.sc
-        st.set_wall_velocity([sc.bottom, sc.top], [[0.0, 0.0, 0.0], [0.0, 0.0, -self.rate]])
+        # the rate is per step: a speed of rate / dt (dt = 1 in quasi-static mode)
+        st.set_wall_velocity([sc.bottom, sc.top], [[0.0, 0.0, 0.0], [0.0, 0.0, -self.rate / self.sv.model.dt]])
         if self.ref_panels is None:
             self.ref_panels = st.wall_positions()[sc.membrane]
         self.record()

@@ -272,12 +272,6 @@ def _servo_box(mode, n_side, stress, material=A1, vmax_per_step=1e-7, steps=3000
     x, r, edges = lattice_cube(n_side, seed=7)
     lo, hi = (x - r[:, None]).min(0), (x + r[:, None]).max(0)
     area = np.prod(hi - lo) / (hi - lo)                 # face areas for normals x, y, z
-    dt = 1.0
-    if mode == DYNAMIC:                                # wall speeds are per second there
-        b = ModelBuilder()
-        b.add_particles(x, r)
-        b.add_bonds(edges, material)
-        dt = b.finalize(mode=mode).dt
     b = ModelBuilder()
     b.add_particles(x, r)
     b.add_bonds(edges, material, layout="gcm5")
@@ -286,7 +280,7 @@ def _servo_box(mode, n_side, stress, material=A1, vmax_per_step=1e-7, steps=3000
         for side, p in ((1.0, lo), (-1.0, hi)):
             nrm = np.zeros(3)
             nrm[ax] = side
-            walls.append(b.add_wall(p, nrm, vmax=vmax_per_step / dt))
+            walls.append(b.add_wall(p, nrm, vmax=vmax_per_step))
             targets.append(stress * area[ax])
     sv = Solver(b.finalize(mode=mode, alpha=0.7, servo=True, contacts=True), sync_every=100)
     sv.state.set_servo(walls, targets, 0.3)

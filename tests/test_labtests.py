@@ -148,3 +148,21 @@ def test_isotropic_stage_holds_every_panel_group_for_soft_and_stiff_materials(ti
     assert groups.size == 2 + 8                                         # platens + 8 rings
     assert np.all(np.abs(groups - 1.0) < 0.02), groups
     assert res["isotropic"]["steps"] < 50_000
+
+
+@pytest.mark.parametrize("test", ["uniaxial", "triaxial"])
+def test_rates_are_per_step_in_dynamic_mode_too(tiny, tmp_path, test):
+    """In dynamic mode (real masses, dt ~1e-7 s) the loading rate and the servo limit are
+    still metres per step: the platen travels rate x steps, and the membrane reaches its
+    confinement (before the fix they were taken as m/s: the platen did not move)."""
+    from taichi_gcm.scenes.labtest import SceneSettings
+    sc = build_scene(test, tiny.x, tiny.r, tiny.edges, tiny.geometry, A1, SceneSettings(mode="dynamic"))
+    assert sc.model.dt < 1e-5
+    conf = 5e6 if test == "triaxial" else 0.0
+    res = run_lab_test(sc, LoadSettings(rate=FAST, confinement=conf, max_steps=400, iso_max_steps=60_000),
+                       tmp_path)
+    h = read_history(tmp_path / "history.csv")
+    assert h["platen_disp_m"][-1] - h["platen_disp_m"][0] == pytest.approx(FAST * (h["step"][-1] - h["step"][0]),
+                                                                            rel=1e-6)
+    if test == "triaxial":
+        assert res["isotropic"]["worst_group_error"] < 0.02
