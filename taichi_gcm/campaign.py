@@ -18,7 +18,7 @@ from pathlib import Path
 
 from .errors import GcmError, InputError
 from .labrun import RunRequest, default_assembly, load_assembly, resolve_material
-from .measure import mohr_coulomb
+from .measure import mohr_coulomb, secant_friction_angles
 from .runio import atomic_write, write_json
 
 # the paper's Table 2 and the rock (SPEC §6)
@@ -192,7 +192,7 @@ def summarise(settings, runs, results) -> dict:
                    c_MPa=mc["c"], sigma_t_MPa=bra["sigma_t_MPa"],
                    qu_over_sigma_t=uni["peak_MPa"] / bra["sigma_t_MPa"] if bra["sigma_t_MPa"] else math.nan,
                    mohr_coulomb=dict(q_MPa=mc["q"], N=mc["N"]), peaks=dict(sigma3_MPa=s3, sigma1_MPa=s1),
-                   no_peak_confinements_MPa=capped,
+                   no_peak_confinements_MPa=capped, secant=secant_friction_angles(s3, s1),
                    assembly=uni["assembly"], disc=bra["assembly"],
                    wall_s={run_dir_name(r): res["wall_s"] for r, res in mine},
                    steps={run_dir_name(r): res["steps"] for r, res in mine})
@@ -222,6 +222,10 @@ def format_markdown(table: dict) -> str:
             lines.append(f"\n{name}: no peak within the strain cap at "
                          + ", ".join(f"{c:g}" for c in row["no_peak_confinements_MPa"])
                          + " MPa confinement (still hardening); left out of the Mohr-Coulomb fit.")
+    for name, row in table["sets"].items():
+        if len(row.get("secant", [])) > 1:
+            lines.append(f"\n{name}: friction angle between consecutive confinements: " + ", ".join(
+                f"{a:g}-{b:g} MPa {seg['phi_deg']:.1f}°" for seg in row["secant"] for a, b in [seg["sigma3_MPa"]]))
     lines += ["", "Wall time per run (s):", ""]
     for name, row in table["sets"].items():
         lines.append(f"- {name}: " + ", ".join(f"{k.split('-', 2)[-1]} {v:.0f}" for k, v in row["wall_s"].items()))

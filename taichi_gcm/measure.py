@@ -64,6 +64,22 @@ def mohr_coulomb(sigma3, sigma1):
     return dict(q=float(q), N=float(N), phi_deg=float(phi), c=float(q / (2 * math.sqrt(N))))
 
 
+def secant_friction_angles(sigma3, sigma1) -> list[dict]:
+    """The envelope between consecutive peaks (sorted by confinement): for each interval
+    ``N = d sigma_1 / d sigma_3`` and its friction angle (NaN where N <= 0). A straight
+    Mohr-Coulomb envelope gives the same angle everywhere; a brittle-ductile transition
+    shows as angles that change with confinement."""
+    pts = sorted(zip(map(float, sigma3), map(float, sigma1)))
+    out = []
+    for (a3, a1), (b3, b1) in zip(pts, pts[1:]):
+        if b3 == a3:
+            continue
+        N = (b1 - a1) / (b3 - a3)
+        phi = math.degrees(math.asin((N - 1) / (N + 1))) if N > 0 else math.nan
+        out.append(dict(sigma3_MPa=(a3, b3), N=N, phi_deg=phi))
+    return out
+
+
 def brazilian_strength(peak_load: float, diameter: float, thickness: float) -> float:
     """Indirect tensile strength ``sigma_t = 2 P / (pi D t)`` [Pa]."""
     return 2.0 * peak_load / (math.pi * diameter * thickness)

@@ -118,3 +118,25 @@ def test_strain_caps_default_per_test_and_a_shorter_capped_run_is_redone(tmp_pat
     (tmp_path / "result.json").write_text(json.dumps(dict(base, status="strain cap",
                                                           load_settings=dict(max_strain=0.02))))
     assert finished_result(replace(req, max_strain=0.02), tmp_path) is not None
+
+
+def test_secant_friction_angles_show_a_bent_envelope():
+    """Straight envelope sigma_1 = 100 + 3 sigma_3: 30° in every interval (the fit's angle);
+    a steeper segment at high confinement shows as a larger angle there, in the table too."""
+    from taichi_gcm.measure import mohr_coulomb, secant_friction_angles
+    s3 = [0.0, 10.0, 5.0, 20.0]                                   # unsorted on purpose
+    seg = secant_friction_angles(s3, [100.0 + 3.0 * c for c in s3])
+    assert [x["sigma3_MPa"] for x in seg] == [(0.0, 5.0), (5.0, 10.0), (10.0, 20.0)]
+    assert [x["phi_deg"] for x in seg] == pytest.approx([30.0] * 3)
+    assert mohr_coulomb(s3, [100.0 + 3.0 * c for c in s3])["phi_deg"] == pytest.approx(30.0)
+    bent = secant_friction_angles([0.0, 10.0, 40.0], [100.0, 130.0, 490.0])   # N 3, then 12
+    assert bent[0]["phi_deg"] == pytest.approx(30.0)
+    assert bent[1]["N"] == pytest.approx(12.0) and bent[1]["phi_deg"] > 55.0
+    assert math.isnan(secant_friction_angles([0.0, 10.0], [100.0, 90.0])[0]["phi_deg"])
+    settings = CampaignSettings(sets=("GCM-A1",), confinements_MPa=(10.0, 40.0))
+    fake = [dict(peak_MPa=100.0, E_GPa=70.0, nu=0.2, wall_s=1.0, steps=10, assembly="x", status="post-peak"),
+            dict(peak_MPa=130.0, status="post-peak", wall_s=1, steps=1),
+            dict(peak_MPa=490.0, status="post-peak", wall_s=1, steps=1),
+            dict(peak_MPa=20.0, sigma_t_MPa=20.0, wall_s=1.0, steps=10, assembly="x", status="post-peak")]
+    md = format_markdown(summarise(settings, plan(settings), fake))
+    assert "0-10 MPa 30.0°" in md and "10-40 MPa" in md
