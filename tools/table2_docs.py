@@ -3,7 +3,9 @@
     python tools/table2_docs.py --small runs/table2-small \
         --full runs/coarse-uniaxial-A1 runs/coarse-brazilian-A1 runs/table2-fine-B/* ...
 
---small: a `taichi-gcm table2` output directory: every finished run directory in it.
+--small: run directories or `taichi-gcm table2` output directories (every finished run in them).
+For both, a later run of the same set, test and confinement replaces an earlier one (so a
+re-run with other settings can stand in for a campaign's run).
 --full (alias --coarse): run directories of the paper's full-size specimens (coarse and fine;
 any mix of sets, of uniaxial, triaxial and Brazilian runs, possibly at different rates;
 directories without a result.json are skipped). Both are summarised like a campaign (Mohr-Coulomb over the uniaxial and the triaxial
@@ -21,9 +23,20 @@ from taichi_gcm.labrun import RunRequest
 from taichi_gcm.runio import write_json
 
 
+def run_dirs(paths: list[str]) -> list[str]:
+    """Finished run directories among ``paths`` (a campaign directory stands for its runs)."""
+    out = []
+    for p in map(Path, paths):
+        out += [str(p)] if (p / "result.json").is_file() else sorted(str(r.parent) for r in p.glob("*/result.json"))
+    return out
+
+
 def table_from_runs(dirs: list[str]) -> dict:
-    dirs = [d for d in dirs if (Path(d) / "result.json").is_file()]
-    results = [json.loads((Path(d) / "result.json").read_text()) for d in dirs]
+    latest = {}
+    for d in run_dirs(dirs):
+        r = json.loads((Path(d) / "result.json").read_text())
+        latest[(r["params"], r["test"], r["confinement_MPa"])] = (d, r)
+    dirs, results = [d for d, _ in latest.values()], [r for _, r in latest.values()]
     names = sorted({r["params"] for r in results})
     runs = [RunRequest(test=r["test"], params=r["params"], assembly=r["assembly"],
                        confinement_MPa=r["confinement_MPa"], layout=r["layout"], rate=r["rate_m_per_step"])
@@ -38,11 +51,11 @@ def table_from_runs(dirs: list[str]) -> dict:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--small", required=True)
+    ap.add_argument("--small", nargs="+", required=True)
     ap.add_argument("--full", "--coarse", dest="full", nargs="+", required=True)
     ap.add_argument("--out", default="docs/table2.json")
     args = ap.parse_args(argv)
-    small = table_from_runs(sorted(str(p.parent) for p in Path(args.small).glob("*/result.json")))
+    small = table_from_runs(args.small)
     full = table_from_runs(args.full)
     write_json(Path(args.out), dict(full=full, small=small))
     print("## full size\n\n" + format_markdown(full) + "\n## small\n\n" + format_markdown(small))
