@@ -1,6 +1,7 @@
 """Where a step's time goes: the phases of ``kernels.advance`` timed as separate kernels.
 
     python -m benchmarks.profile_step [--specimen coarse] [--layout gcm5] [--threads 2] [--steps 300]
+                                      [--storage fields]
 
 The step kernel is one launch of several parallel loops. Here each phase is wrapped in
 its own kernel (same ``ti.func`` bodies, same arguments) and the three are run in the
@@ -30,6 +31,8 @@ def main(argv=None) -> int:
     p.add_argument("--layout", default="gcm5")
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--steps", type=int, default=300)
+    p.add_argument("--storage", default="fields", choices=["ndarray", "fields"],
+                   help="where the hot arrays live (taichi_gcm/fields.py, Storage)")
     p.add_argument("--json")
     args = p.parse_args(argv)
     from taichi_gcm import backend
@@ -41,14 +44,15 @@ def main(argv=None) -> int:
     from taichi_gcm.materials import parameter_set
     from taichi_gcm.scenes.labtest import SceneSettings, build_scene
     from taichi_gcm.solver import Solver
-    from taichi_gcm.fields import nd_f, nd_f2, nd_f3, nd_i, nd_i2, nd_i3, nd_v3_2
+    from taichi_gcm.fields import STORAGES, nd_f, nd_f2, nd_i, nd_i2, nd_v3_2
+    h = STORAGES[args.storage]             # annotations of the hot arrays
     from benchmarks.specimens import specimen
 
     @ti.kernel
-    def k_integrate(bond_const: nd_f2, particle_const: nd_f2, particle_kind: nd_i, csr: nd_i,
+    def k_integrate(bond_const: h.f2, particle_const: h.f2, particle_kind: h.i, csr: h.i,
                     wall_geom: nd_v3_2, wall_const: nd_f2, contact_const: nd_f, dt: ti.f64, alpha: ti.f64,
                     max_move: ti.f64, step: ti.i32, quasi_static: ti.template(), has_walls: ti.template(),
-                    has_contacts: ti.template(), particle: nd_v3_2, bond_vec: nd_v3_2, wall: nd_v3_2,
+                    has_contacts: ti.template(), particle: h.v3_2, bond_vec: h.v3_2, wall: nd_v3_2,
                     wall_load: nd_f2, flags: nd_i, contact_vec: nd_v3_2, contact_csr: nd_i, wall_lists: nd_i):
         K.integrate_phase(csr, bond_const, bond_vec, contact_csr, contact_vec, contact_const, has_contacts,
                           particle_const, particle_kind, wall_geom, wall_const, dt, alpha, max_move, step,
@@ -56,14 +60,14 @@ def main(argv=None) -> int:
                           wall_lists)
 
     @ti.kernel
-    def k_bond(bond_ab: nd_i2, bond_const: nd_f2, layout: nd_f2, particle_const: nd_f2, particle: nd_v3_2,
+    def k_bond(bond_ab: h.i2, bond_const: h.f2, layout: h.f2, particle_const: h.f2, particle: h.v3_2,
                dt: ti.f64, step: ti.i32, n_points: ti.template(), bilinear: ti.template(),
-               bond_vec: nd_v3_2, point_f: nd_f3, point_int: nd_i3, flags: nd_i, log: nd_f2):
+               bond_vec: h.v3_2, point_f: h.f3, point_int: h.i3, flags: nd_i, log: nd_f2):
         K.bond_phase(bond_ab, bond_const, layout, particle_const, particle, dt, step, n_points, bilinear,
                      False, bond_vec, point_f, point_int, flags, log)
 
     @ti.kernel
-    def k_contact(contact_pair: nd_i2, contact_const: nd_f, particle_const: nd_f2, particle: nd_v3_2,
+    def k_contact(contact_pair: nd_i2, contact_const: nd_f, particle_const: h.f2, particle: h.v3_2,
                   dt: ti.f64, flags: nd_i, contact_vec: nd_v3_2):
         contact_phase(contact_pair, contact_const, particle_const, particle, dt, False, flags, contact_vec)
 
@@ -72,7 +76,7 @@ def main(argv=None) -> int:
     scene = build_scene("uniaxial", d["x"], d["r"], np.sort(d["edges"], axis=1), geometry,
                         parameter_set("GCM-A1"), SceneSettings(layout=args.layout))
     m = scene.model
-    sv = Solver(m)
+    sv = Solver(m, storage=args.storage)
     st = sv.state
     st.set_wall_velocity([scene.top], [[0.0, 0.0, -0.25e-8]])
     sv.step(200)
@@ -143,10 +147,10 @@ def main(argv=None) -> int:
                 cpu_integrate=ms(cpu["integrate"]), cpu_bonds=ms(cpu["bonds"]), cpu_contacts=ms(cpu["contacts"]),
                 cpu_advance=ms(c_adv))
     n_contacts = int(sn["flags"].to_numpy()[K.FL_N_CONTACTS])
-    out = dict(specimen=args.specimen, layout=args.layout, threads=args.threads, steps=n,
+    out = dict(specimen=args.specimen, layout=args.layout, threads=args.threads, storage=args.storage, steps=n,
                n_particles=m.n_particles, n_bonds=m.n_bonds, n_points=m.n_points, n_candidates=n_contacts,
                load=(load0, load1), ms_per_step=rows)
-    print(f"{args.specimen} {args.layout} {args.threads} thread(s), {n} steps, load {load0:.1f}-{load1:.1f}, "
+    print(f"{args.specimen} {args.layout} {args.storage} {args.threads} thread(s), {n} steps, load {load0:.1f}-{load1:.1f}, "
           f"{m.n_bonds} bonds x {m.n_points} points, {n_contacts} contact candidates")
     for k, v in rows.items():
         unit = "" if k == "steps_per_rebuild" else " ms"

@@ -4,6 +4,7 @@
     python -m benchmarks.step_rate --quick               # coarse only, 2 threads
     python -m benchmarks.step_rate --specimens coarse fine --layouts gcm5 --threads 2
     python -m benchmarks.step_rate --json out.json       # also write the raw records
+    python -m benchmarks.step_rate --quick --storages ndarray fields   # both storages, one call
 
 Each taichi-gcm measurement runs in a fresh process (Taichi's ``cpu_max_num_threads`` is
 fixed at ``ti.init``): it builds the uniaxial lab scene on the specimen (two platens,
@@ -55,7 +56,8 @@ def worker(cfg: dict) -> dict:
     t0 = time.perf_counter()
     scene = build_scene("uniaxial", d["x"], d["r"], edges, geometry, parameter_set("GCM-A1"),
                         SceneSettings(layout=cfg["layout"]))
-    sv = Solver(scene.model)
+    storage = cfg.get("storage", "auto")
+    sv = Solver(scene.model, storage=None if storage == "auto" else storage)
     sv.state.set_wall_velocity([scene.top], [[0.0, 0.0, -0.25e-8]])
     t_build = time.perf_counter() - t0
     t0 = time.perf_counter()
@@ -84,7 +86,7 @@ def worker(cfg: dict) -> dict:
                 rss_peak_MiB=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
                 taichi_MiB=(sum(m.memory_bytes().values()) + sum(sv.state.memory_bytes().values())) / 2 ** 20,
                 build_s=t_build, warmup_s=t_warm, process_s=time.perf_counter() - t_start,
-                rebuilds=sv.rebuilds - rebuilds0, load=(load0, load1),
+                rebuilds=sv.rebuilds - rebuilds0, load=(load0, load1), storage_used=sv.storage,
                 top_force=float(sv.state.wall_forces()[scene.top]),
                 x_checksum=float(np.abs(x - d["x"]).sum()))
 
@@ -188,11 +190,11 @@ def plan(args) -> list[dict]:
             for precision in args.precisions:
                 if spec != "coarse" and precision != "f64" and not args.full:
                     continue                   # f32 mode: coarse only (see docs/performance.md)
-                for threads in args.threads:
+                for threads, storage in ((t, s) for t in args.threads for s in args.storages):
                     if big and threads != max(args.threads) and not args.full:
                         continue
                     cfgs.append(dict(code="taichi-gcm", specimen=spec, layout=layout, precision=precision,
-                                     threads=threads, warmup=200 if not big else (10 if spec == "s125k" else 2),
+                                     threads=threads, storage=storage, warmup=200 if not big else (10 if spec == "s125k" else 2),
                                      chunk=200 if not big else (10 if spec == "s125k" else 3),
                                      seconds=args.seconds if not big else 0.0,
                                      min_steps=200 if not big else (30 if spec == "s125k" else 3)))
@@ -205,14 +207,15 @@ def summarise(records: list[dict]) -> list[dict]:
     for r in records:
         if "error" in r:
             continue
-        key = (r["code"], r["specimen"], r.get("layout", "-"), r.get("precision", "f64"), r["threads"])
+        key = (r["code"], r["specimen"], r.get("layout", "-"), r.get("precision", "f64"), r["threads"],
+               r.get("storage_used", "-"))
         groups.setdefault(key, []).append(r)
     rows = []
     for key, rs in groups.items():
-        code, spec, layout, precision, threads = key
+        code, spec, layout, precision, threads, storage = key
         sps = statistics.median(r["steps_per_s"] for r in rs)
         cps = [r["cpu_steps_per_s"] for r in rs if "cpu_steps_per_s" in r]
-        row = dict(code=code, specimen=spec, layout=layout, precision=precision, threads=threads,
+        row = dict(code=code, specimen=spec, layout=layout, precision=precision, threads=threads, storage=storage,
                    steps_per_s=sps, repeats=len(rs), n_particles=rs[0].get("n_particles", rs[0].get("N")),
                    n_bonds=rs[0].get("n_bonds", rs[0].get("bonds")),
                    rss_peak_MiB=max(r.get("rss_peak_MiB", 0.0) for r in rs) if code != "yade" else None,
@@ -252,18 +255,18 @@ def scaling_exponent(rows: list[dict], layout: str, threads: int, key: str = "cp
 
 
 def table(rows: list[dict]) -> str:
-    lines = ["| code | specimen | particles | bonds | layout | precision | threads | steps/s | ns/bond point "
-             "| peak RSS MiB | vs YADE | CPU-time steps/s | vs YADE (CPU time) | load |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| code | specimen | particles | bonds | layout | precision | storage | threads | steps/s "
+             "| ns/bond point | peak RSS MiB | vs YADE | CPU-time steps/s | vs YADE (CPU time) | load |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     order = {s: i for i, s in enumerate(SPECIMENS)}
     for r in sorted(rows, key=lambda r: (order.get(r["specimen"], 9), r["code"] != "yade", r["layout"],
-                                         r["precision"], r["threads"])):
+                                         r["precision"], r.get("storage", "-"), r["threads"])):
         ratio = f"{r['vs_yade']:.1f}x" if "vs_yade" in r else ""
         cratio = f"{r['vs_yade_cpu']:.1f}x" if "vs_yade_cpu" in r else ""
         csps = f"{r['cpu_steps_per_s']:.1f}" if "cpu_steps_per_s" in r else ""
         rss = f"{r['rss_peak_MiB']:.0f}" if r.get("rss_peak_MiB") else "n/a"
         lines.append(f"| {r['code']} | {r['specimen']} | {r['n_particles']:,} | {r['n_bonds']:,} | {r['layout']} "
-                     f"| {r['precision']} | {r['threads']} | {r['steps_per_s']:.1f} | {r['ns_per_bond_point']:.1f} "
+                     f"| {r['precision']} | {r.get('storage', '-')} | {r['threads']} | {r['steps_per_s']:.1f} | {r['ns_per_bond_point']:.1f} "
                      f"| {rss} | {ratio} | {csps} | {cratio} | {r['load']:.1f} |")
     return "\n".join(lines)
 
@@ -275,6 +278,9 @@ def main(argv=None) -> int:
     p.add_argument("--layouts", nargs="+", default=["pcm", "gcm5"])
     p.add_argument("--precisions", nargs="+", default=["f64", "f32"], choices=["f64", "f32"])
     p.add_argument("--threads", nargs="+", type=int, default=[1, 2])
+    p.add_argument("--storages", nargs="+", default=["auto"], choices=["auto", "ndarray", "fields"],
+                   help="where the hot arrays live (Solver(storage=...); auto: fields from "
+                        "solver.FIELDS_FROM bond points + particles on)")
     p.add_argument("--seconds", type=float, default=3.0, help="minimum timed wall time per measurement")
     p.add_argument("--repeats", type=int, default=1)
     p.add_argument("--full", action="store_true",
@@ -312,7 +318,7 @@ def main(argv=None) -> int:
             for kind, job in queue:
                 if kind == "ours":
                     rec = run_ours(job)
-                    tag = f"{job['specimen']} {job['layout']} {job['precision']} j{job['threads']}"
+                    tag = f"{job['specimen']} {job['layout']} {job['precision']} {job['storage']} j{job['threads']}"
                 else:
                     rec = run_yade(spec, job, YADE_STEPS[spec], work, args.yade_law)
                     tag = f"{spec} YADE {args.yade_law} j{job}"

@@ -2,11 +2,13 @@
 
 Nothing in taichi-gcm initialises Taichi at import. ``init()`` is called by the
 solver on first use (CPU, f64, ``fast_math=False`` so NaN checks survive) or by the
-user beforehand to pick another backend. All engine data lives in ``ti.ndarray``s
-owned by the Model/State objects of a scene: they are freed with the scene, and the
-kernels, which take them as arguments, compile once per process (and are kept in
-Taichi's offline cache across processes). A new scene therefore neither recompiles
-nor adds an SNode tree, so many scenes can be built and dropped in one process.
+user beforehand to pick another backend. Engine data lives in ``ti.ndarray``s owned
+by the Model/State objects of a scene: they are freed with the scene, and the kernels,
+which take them as arguments, compile once per process (and are kept in Taichi's
+offline cache across processes). A new small scene therefore neither recompiles nor
+adds an SNode tree, so many scenes can be built and dropped in one process. Large
+scenes move their hot arrays into fields (one SNode tree per Model/State, destroyed
+with it; fields.py "Storage"), which compiles the kernels for that scene.
 """
 from __future__ import annotations
 
@@ -17,7 +19,7 @@ import taichi as ti
 from .errors import InputError
 
 _ARCHS = {"cpu": "cpu", "x64": "cpu", "cuda": "cuda", "gpu": "gpu", "vulkan": "vulkan"}
-_state = {"arch": None, "fp": None}
+_state = {"arch": None, "fp": None, "generation": 0}
 
 
 def init(arch: str = "cpu", threads: int | None = None, precision: str = "f64",
@@ -48,6 +50,7 @@ def init(arch: str = "cpu", threads: int | None = None, precision: str = "f64",
     if _state["arch"] is not None:
         ti.reset()
     ti.init(**kwargs)
+    _state["generation"] += 1
     _state["arch"], _state["fp"] = arch, precision
     return arch
 
@@ -56,6 +59,11 @@ def ensure_init() -> None:
     """Initialise with the defaults unless the user already did."""
     if _state["arch"] is None:
         init()
+
+
+def generation() -> int:
+    """How many times Taichi was initialised in this process (fields of an older one are gone)."""
+    return _state["generation"]
 
 
 def current_arch() -> str | None:

@@ -37,7 +37,7 @@ import numpy as np
 import taichi as ti
 
 from .errors import InputError
-from .model import State, to_nd
+from .model import State, to_nd, vector_width
 from .runio import atomic_write
 from .solver import CRACK_DTYPE
 
@@ -185,9 +185,8 @@ def solver_arrays(solver) -> tuple[dict, dict]:
     arrays, layout = {}, {}
     for name, nd in solver.state.nd.items():
         a = nd.to_numpy()
-        element = tuple(getattr(nd, "element_shape", ()) or ())
         arrays[f"state/{name}"] = a
-        layout[name] = len(element)               # trailing axes that are a Taichi vector
+        layout[name] = int(vector_width(nd) > 0)  # trailing axes that are a Taichi vector
     arrays["solver/reconstructed"] = solver._reconstructed
     meta = dict(step=int(solver.state.step), rebuilds=int(solver.rebuilds), overruns=int(solver.overruns),
                 sync_every=int(solver.sync_every), state_layout=layout)

@@ -17,7 +17,7 @@ import taichi as ti
 
 from .fields import (CC_E, CC_ETA, CC_MU, CC_SKIN, CV_F, CV_FS, CV_K, CV_MI, CV_MJ, CV_N, FL_FROZEN,
                       W_X, W_XREF, WC_HALF1, WC_HALF2, WG_E1, WG_E2, WG_N,
-                      FL_N_CONTACTS, FL_CONTACT_OVERFLOW, P_W, P_X, P_V, P_XREF, PC_R, f64, nd_f, nd_f2, nd_i,
+                      FL_N_CONTACTS, FL_CONTACT_OVERFLOW, P_W, P_X, P_V, P_XREF, PC_R, STORAGES, f64, nd_f, nd_f2, nd_i,
                       nd_i2, nd_v3_2, vec3)
 
 
@@ -99,113 +99,118 @@ def cell_of(x: vec3, origin: vec3, h: f64, dims: ti.template()):
     return c
 
 
-@ti.kernel
-def build_contacts(
-        # inputs
-        particle_const: nd_f2, csr: nd_i, bond_ab: nd_i2, contact_const: nd_f, grid_f: nd_f, grid_i: nd_i,
-        old_pair: nd_i2, old_vec: nd_v3_2, old_start: nd_i, has_bonds: ti.template(),
-        # state
-        particle: nd_v3_2, flags: nd_i,
-        # scratch and outputs
-        cell_start: nd_i, cell_items: nd_i, count: nd_i, new_pair: nd_i2, new_vec: nd_v3_2,
-        new_start: nd_i, contact_csr: nd_i):
-    """Grid counting sort, candidate pairs (i < j, gap < skin, not bonded) in particle
-    order, shear history from the old list, and the per-particle contact incidence.
-    ``grid_f`` = (origin x, y, z, cell size); ``grid_i`` = (nx, ny, nz)."""
-    n_part = particle.shape[0]
-    origin = vec3(grid_f[0], grid_f[1], grid_f[2])
-    h = grid_f[3]
-    nx, ny, nz = grid_i[0], grid_i[1], grid_i[2]
-    n_cells = nx * ny * nz
-    skin = contact_const[CC_SKIN]
-    cap = new_pair.shape[0]
-    # 1. counting sort of particles into cells (serial: deterministic order)
-    ti.loop_config(serialize=True)
-    for _ in range(1):
-        for c in range(n_cells + 1):
-            cell_start[c] = 0
+def make_build_contacts(hot):
+    """The contact-search kernel, hot arrays annotated by ``hot`` (kernels.make_advance)."""
+
+    @ti.kernel
+    def build_contacts(
+            # inputs
+            particle_const: hot.f2, csr: hot.i, bond_ab: hot.i2, contact_const: nd_f, grid_f: nd_f, grid_i: nd_i,
+            old_pair: nd_i2, old_vec: nd_v3_2, old_start: nd_i, has_bonds: ti.template(),
+            # state
+            particle: hot.v3_2, flags: nd_i,
+            # scratch and outputs
+            cell_start: nd_i, cell_items: nd_i, count: nd_i, new_pair: nd_i2, new_vec: nd_v3_2,
+            new_start: nd_i, contact_csr: nd_i):
+        """Grid counting sort, candidate pairs (i < j, gap < skin, not bonded) in particle
+        order, shear history from the old list, and the per-particle contact incidence.
+        ``grid_f`` = (origin x, y, z, cell size); ``grid_i`` = (nx, ny, nz)."""
+        n_part = particle.shape[0]
+        origin = vec3(grid_f[0], grid_f[1], grid_f[2])
+        h = grid_f[3]
+        nx, ny, nz = grid_i[0], grid_i[1], grid_i[2]
+        n_cells = nx * ny * nz
+        skin = contact_const[CC_SKIN]
+        cap = new_pair.shape[0]
+        # 1. counting sort of particles into cells (serial: deterministic order)
+        ti.loop_config(serialize=True)
+        for _ in range(1):
+            for c in range(n_cells + 1):
+                cell_start[c] = 0
+            for i in range(n_part):
+                cc = cell_of(particle[i, P_X], origin, h, ti.Vector([nx, ny, nz]))
+                cell_start[(cc[0] * ny + cc[1]) * nz + cc[2] + 1] += 1
+            for c in range(n_cells):
+                cell_start[c + 1] += cell_start[c]
+            for c in range(n_cells):
+                count[c] = cell_start[c]
+            for i in range(n_part):
+                cc = cell_of(particle[i, P_X], origin, h, ti.Vector([nx, ny, nz]))
+                cid = (cc[0] * ny + cc[1]) * nz + cc[2]
+                cell_items[count[cid]] = i
+                count[cid] += 1
+        # 2. candidates per particle, counted then written in the same order
         for i in range(n_part):
-            cc = cell_of(particle[i, P_X], origin, h, ti.Vector([nx, ny, nz]))
-            cell_start[(cc[0] * ny + cc[1]) * nz + cc[2] + 1] += 1
-        for c in range(n_cells):
-            cell_start[c + 1] += cell_start[c]
-        for c in range(n_cells):
-            count[c] = cell_start[c]
+            count[i] = 0
         for i in range(n_part):
-            cc = cell_of(particle[i, P_X], origin, h, ti.Vector([nx, ny, nz]))
-            cid = (cc[0] * ny + cc[1]) * nz + cc[2]
-            cell_items[count[cid]] = i
-            count[cid] += 1
-    # 2. candidates per particle, counted then written in the same order
-    for i in range(n_part):
-        count[i] = 0
-    for i in range(n_part):
-        xi = particle[i, P_X]
-        ri = particle_const[i, PC_R]
-        cc = cell_of(xi, origin, h, ti.Vector([nx, ny, nz]))
-        found = 0
-        for dx, dy, dz in ti.ndrange((-1, 2), (-1, 2), (-1, 2)):
-            a, b, c3 = cc[0] + dx, cc[1] + dy, cc[2] + dz
-            if 0 <= a < nx and 0 <= b < ny and 0 <= c3 < nz:
-                cid = (a * ny + b) * nz + c3
-                for k in range(cell_start[cid], cell_start[cid + 1]):
-                    j = cell_items[k]
-                    if j > i and (particle[j, P_X] - xi).norm() - ri - particle_const[j, PC_R] < skin:
-                        if not bonded(i, j, csr, bond_ab, n_part, has_bonds):
-                            found += 1
-        count[i] = found
-    ti.loop_config(serialize=True)
-    for _ in range(1):
-        new_start[0] = 0
+            xi = particle[i, P_X]
+            ri = particle_const[i, PC_R]
+            cc = cell_of(xi, origin, h, ti.Vector([nx, ny, nz]))
+            found = 0
+            for dx, dy, dz in ti.ndrange((-1, 2), (-1, 2), (-1, 2)):
+                a, b, c3 = cc[0] + dx, cc[1] + dy, cc[2] + dz
+                if 0 <= a < nx and 0 <= b < ny and 0 <= c3 < nz:
+                    cid = (a * ny + b) * nz + c3
+                    for k in range(cell_start[cid], cell_start[cid + 1]):
+                        j = cell_items[k]
+                        if j > i and (particle[j, P_X] - xi).norm() - ri - particle_const[j, PC_R] < skin:
+                            if not bonded(i, j, csr, bond_ab, n_part, has_bonds):
+                                found += 1
+            count[i] = found
+        ti.loop_config(serialize=True)
+        for _ in range(1):
+            new_start[0] = 0
+            for i in range(n_part):
+                new_start[i + 1] = new_start[i] + count[i]
+            total = new_start[n_part]
+            flags[FL_N_CONTACTS] = ti.min(total, cap)
+            if total > cap:
+                flags[FL_CONTACT_OVERFLOW] = 1
         for i in range(n_part):
-            new_start[i + 1] = new_start[i] + count[i]
-        total = new_start[n_part]
-        flags[FL_N_CONTACTS] = ti.min(total, cap)
-        if total > cap:
-            flags[FL_CONTACT_OVERFLOW] = 1
-    for i in range(n_part):
-        xi = particle[i, P_X]
-        ri = particle_const[i, PC_R]
-        cc = cell_of(xi, origin, h, ti.Vector([nx, ny, nz]))
-        slot = new_start[i]
-        for dx, dy, dz in ti.ndrange((-1, 2), (-1, 2), (-1, 2)):
-            a, b, c3 = cc[0] + dx, cc[1] + dy, cc[2] + dz
-            if 0 <= a < nx and 0 <= b < ny and 0 <= c3 < nz:
-                cid = (a * ny + b) * nz + c3
-                for k in range(cell_start[cid], cell_start[cid + 1]):
-                    j = cell_items[k]
-                    if j > i and (particle[j, P_X] - xi).norm() - ri - particle_const[j, PC_R] < skin:
-                        if not bonded(i, j, csr, bond_ab, n_part, has_bonds):
-                            if slot < cap:
-                                new_pair[slot, 0] = i
-                                new_pair[slot, 1] = j
-                                for row in ti.static(range(6)):
-                                    new_vec[slot, row] = vec3(0.0, 0.0, 0.0)
-                                # shear history and this step's forces from the old list
-                                for o in range(old_start[i], old_start[i + 1]):
-                                    if old_pair[o, 1] == j:
-                                        for row in ti.static(range(6)):
-                                            new_vec[slot, row] = old_vec[o, row]
-                            slot += 1
-        particle[i, P_XREF] = xi
-    # 3. per-particle incidence of the contacts (offsets, then codes 2*c + side)
-    ti.loop_config(serialize=True)
-    for _ in range(1):
-        n_c = flags[FL_N_CONTACTS]
-        for i in range(n_part + 1):
-            contact_csr[i] = 0
-        for c in range(n_c):
-            contact_csr[new_pair[c, 0] + 1] += 1
-            contact_csr[new_pair[c, 1] + 1] += 1
-        for i in range(n_part):
-            contact_csr[i + 1] += contact_csr[i]
-        for i in range(n_part):
-            count[i] = contact_csr[i]
-        for c in range(n_c):
-            for side in ti.static(range(2)):
-                p = new_pair[c, side]
-                contact_csr[n_part + 1 + count[p]] = 2 * c + side
-                count[p] += 1
+            xi = particle[i, P_X]
+            ri = particle_const[i, PC_R]
+            cc = cell_of(xi, origin, h, ti.Vector([nx, ny, nz]))
+            slot = new_start[i]
+            for dx, dy, dz in ti.ndrange((-1, 2), (-1, 2), (-1, 2)):
+                a, b, c3 = cc[0] + dx, cc[1] + dy, cc[2] + dz
+                if 0 <= a < nx and 0 <= b < ny and 0 <= c3 < nz:
+                    cid = (a * ny + b) * nz + c3
+                    for k in range(cell_start[cid], cell_start[cid + 1]):
+                        j = cell_items[k]
+                        if j > i and (particle[j, P_X] - xi).norm() - ri - particle_const[j, PC_R] < skin:
+                            if not bonded(i, j, csr, bond_ab, n_part, has_bonds):
+                                if slot < cap:
+                                    new_pair[slot, 0] = i
+                                    new_pair[slot, 1] = j
+                                    for row in ti.static(range(6)):
+                                        new_vec[slot, row] = vec3(0.0, 0.0, 0.0)
+                                    # shear history and this step's forces from the old list
+                                    for o in range(old_start[i], old_start[i + 1]):
+                                        if old_pair[o, 1] == j:
+                                            for row in ti.static(range(6)):
+                                                new_vec[slot, row] = old_vec[o, row]
+                                slot += 1
+            particle[i, P_XREF] = xi
+        # 3. per-particle incidence of the contacts (offsets, then codes 2*c + side)
+        ti.loop_config(serialize=True)
+        for _ in range(1):
+            n_c = flags[FL_N_CONTACTS]
+            for i in range(n_part + 1):
+                contact_csr[i] = 0
+            for c in range(n_c):
+                contact_csr[new_pair[c, 0] + 1] += 1
+                contact_csr[new_pair[c, 1] + 1] += 1
+            for i in range(n_part):
+                contact_csr[i + 1] += contact_csr[i]
+            for i in range(n_part):
+                count[i] = contact_csr[i]
+            for c in range(n_c):
+                for side in ti.static(range(2)):
+                    p = new_pair[c, side]
+                    contact_csr[n_part + 1 + count[p]] = 2 * c + side
+                    count[p] += 1
+    return build_contacts
+
 
 
 @ti.func
@@ -220,48 +225,53 @@ def bonded(i, j, csr: ti.template(), bond_ab: ti.template(), n_part, has_bonds: 
     return hit
 
 
-@ti.kernel
-def build_wall_lists(particle_const: nd_f2, wall_geom: nd_v3_2, wall_const: nd_f2, contact_const: nd_f,
-                     particle: nd_v3_2, wall: nd_v3_2, count: nd_i, wall_lists: nd_i):
-    """Candidate particle-wall pairs (within the skin of a wall's plane and panel), as
-    per-wall and per-particle lists in index order (serial: runs at rebuilds only).
-    ``count`` (>= W + N) is scratch; the number of pairs found lands in count[0] when
-    it exceeds the capacity (the caller then grows ``wall_lists``)."""
-    n_walls = wall.shape[0]
-    n_part = particle.shape[0]
-    cap = (wall_lists.shape[0] - n_walls - n_part - 2) // 2
-    skin = contact_const[CC_SKIN]
-    ti.loop_config(serialize=True)
-    for _ in range(1):
-        total = 0
-        wall_lists[0] = 0
-        for w in range(n_walls):
+def make_build_wall_lists(hot):
+    """The wall-list kernel, hot arrays annotated by ``hot`` (kernels.make_advance)."""
+
+    @ti.kernel
+    def build_wall_lists(particle_const: hot.f2, wall_geom: nd_v3_2, wall_const: nd_f2, contact_const: nd_f,
+                         particle: hot.v3_2, wall: nd_v3_2, count: nd_i, wall_lists: nd_i):
+        """Candidate particle-wall pairs (within the skin of a wall's plane and panel), as
+        per-wall and per-particle lists in index order (serial: runs at rebuilds only).
+        ``count`` (>= W + N) is scratch; the number of pairs found lands in count[0] when
+        it exceeds the capacity (the caller then grows ``wall_lists``)."""
+        n_walls = wall.shape[0]
+        n_part = particle.shape[0]
+        cap = (wall_lists.shape[0] - n_walls - n_part - 2) // 2
+        skin = contact_const[CC_SKIN]
+        ti.loop_config(serialize=True)
+        for _ in range(1):
+            total = 0
+            wall_lists[0] = 0
+            for w in range(n_walls):
+                for i in range(n_part):
+                    if wall_candidate(particle[i, P_X], particle_const[i, PC_R] + skin, wall, wall_geom,
+                                      wall_const, w, skin):
+                        if total < cap:
+                            wall_lists[n_walls + 1 + total] = i
+                        total += 1
+                wall_lists[w + 1] = ti.min(total, cap)
+            base = n_walls + 1 + cap
+            for i in range(n_part + 1):
+                wall_lists[base + i] = 0
+            for k in range(ti.min(total, cap)):
+                wall_lists[base + wall_lists[n_walls + 1 + k] + 1] += 1
             for i in range(n_part):
-                if wall_candidate(particle[i, P_X], particle_const[i, PC_R] + skin, wall, wall_geom,
-                                  wall_const, w, skin):
-                    if total < cap:
-                        wall_lists[n_walls + 1 + total] = i
-                    total += 1
-            wall_lists[w + 1] = ti.min(total, cap)
-        base = n_walls + 1 + cap
-        for i in range(n_part + 1):
-            wall_lists[base + i] = 0
-        for k in range(ti.min(total, cap)):
-            wall_lists[base + wall_lists[n_walls + 1 + k] + 1] += 1
-        for i in range(n_part):
-            wall_lists[base + i + 1] += wall_lists[base + i]
-        for i in range(n_part):
-            count[i] = wall_lists[base + i]
-        for w in range(n_walls):
-            for k in range(wall_lists[w], wall_lists[w + 1]):
-                i = wall_lists[n_walls + 1 + k]
-                wall_lists[base + n_part + 1 + count[i]] = w
-                count[i] += 1
-        for w in range(n_walls):
-            wall[w, W_XREF] = wall[w, W_X]
-        for i in range(n_part):                 # the reference of the next rebuild test (also
-            particle[i, P_XREF] = particle[i, P_X]   # set by the contact search, if the scene has one)
-        count[0] = total
+                wall_lists[base + i + 1] += wall_lists[base + i]
+            for i in range(n_part):
+                count[i] = wall_lists[base + i]
+            for w in range(n_walls):
+                for k in range(wall_lists[w], wall_lists[w + 1]):
+                    i = wall_lists[n_walls + 1 + k]
+                    wall_lists[base + n_part + 1 + count[i]] = w
+                    count[i] += 1
+            for w in range(n_walls):
+                wall[w, W_XREF] = wall[w, W_X]
+            for i in range(n_part):                 # the reference of the next rebuild test (also
+                particle[i, P_XREF] = particle[i, P_X]   # set by the contact search, if the scene has one)
+            count[0] = total
+    return build_wall_lists
+
 
 
 @ti.func
@@ -279,3 +289,7 @@ def wall_candidate(x: vec3, reach: f64, wall: ti.template(), wall_geom: ti.templ
     if h2 > 0.0 and ti.abs(rel.dot(wall_geom[w, WG_E2])) > h2 + skin:
         hit = 0
     return hit
+
+
+BUILD_CONTACTS = {name: make_build_contacts(hot) for name, hot in STORAGES.items()}
+BUILD_WALL_LISTS = {name: make_build_wall_lists(hot) for name, hot in STORAGES.items()}

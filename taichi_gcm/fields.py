@@ -2,7 +2,19 @@
 
 Arrays are packed so a step kernel takes few arguments: each ``ti.ndarray`` argument
 costs about 9 us of launch time on this machine.
+
+Storage. Every array starts as a ``ti.ndarray`` (one compiled kernel serves every scene).
+The fixed-shape arrays the step reads and writes most (``HOT_MODEL``, ``HOT_STATE``) can
+instead live in Taichi fields (``Solver(storage="fields")``, the default for large
+scenes): a field's shape and address are compile-time constants, so each access is a
+constant offset instead of a reload of the array's pointer and strides, which made the
+whole step x1.3-1.4 faster on the CPU (docs/performance.md, optimisation 4), at the price
+of compiling the kernels for each scene. The kernels are built once per storage from
+one body (``kernels.make_advance``, ``contacts.make_build_contacts``): ``ND_HOT`` and
+``FIELD_HOT`` hold the annotations of the hot arguments.
 """
+from types import SimpleNamespace
+
 import taichi as ti
 
 f64 = ti.f64
@@ -83,3 +95,10 @@ nd_i = ti.types.ndarray(dtype=ti.i32, ndim=1)
 nd_i2 = ti.types.ndarray(dtype=ti.i32, ndim=2)
 nd_i3 = ti.types.ndarray(dtype=ti.i32, ndim=3)
 nd_v3_2 = ti.types.ndarray(dtype=vec3, ndim=2)
+
+# storage of the hot arrays: the annotations of their kernel arguments
+HOT_MODEL = ("bond_ab", "bond_const", "layout", "particle_const", "particle_kind", "csr")
+HOT_STATE = ("particle", "bond_vec", "point_f", "point_int")
+ND_HOT = SimpleNamespace(f2=nd_f2, f3=nd_f3, i=nd_i, i2=nd_i2, i3=nd_i3, v3_2=nd_v3_2)
+FIELD_HOT = SimpleNamespace(**{k: ti.template() for k in vars(ND_HOT)})
+STORAGES = {"ndarray": ND_HOT, "fields": FIELD_HOT}

@@ -412,32 +412,42 @@ def integrate_phase(csr: ti.template(), bond_const: ti.template(), bond_vec: ti.
                     flags[FL_REBUILD] = 1
 
 
-@ti.kernel
-def advance(
-        # model (inputs)
-        bond_ab: nd_i2, bond_const: nd_f2, layout: nd_f2, particle_const: nd_f2,
-        particle_kind: nd_i, csr: nd_i, wall_geom: nd_v3_2, wall_const: nd_f2, contact_const: nd_f,
-        dt: f64, alpha: f64, max_move: f64, step: ti.i32,
-        n_points: ti.template(), bilinear: ti.template(), quasi_static: ti.template(),
-        has_bonds: ti.template(), has_walls: ti.template(), has_external: ti.template(),
-        has_servo: ti.template(), has_contacts: ti.template(), serial: ti.template(),
-        parallel_walls: ti.template(),
-        # state (read and written)
-        particle: nd_v3_2, bond_vec: nd_v3_2, point_f: nd_f3, point_int: nd_i3,
-        wall: nd_v3_2, wall_load: nd_f2, flags: nd_i, log: nd_f2,
-        contact_pair: nd_i2, contact_vec: nd_v3_2, contact_csr: nd_i, wall_lists: nd_i):
-    """One whole step: integrate with the forces of the current configuration (bond
-    forces computed at the end of the previous step, wall contacts now), move the walls,
-    then compute the bond forces of the new configuration from the velocities that moved
-    the particles there (so a bond's increments always match the motion exactly).
-    ``serial`` runs every loop on one thread (small scenes: a parallel loop costs ~0.1 ms
-    to dispatch here, more than a few thousand bonds take to compute)."""
-    integrate_phase(csr, bond_const, bond_vec, contact_csr, contact_vec, contact_const, has_contacts,
-                    particle_const, particle_kind, wall_geom, wall_const,
-                    dt, alpha, max_move, step, quasi_static, has_walls, has_external, has_servo,
-                    serial, parallel_walls, particle, wall, flags, wall_load, wall_lists)
-    if ti.static(has_bonds):
-        bond_phase(bond_ab, bond_const, layout, particle_const, particle, dt, step + 1, n_points,
-                   bilinear, serial, bond_vec, point_f, point_int, flags, log)
-    if ti.static(has_contacts):
-        contact_phase(contact_pair, contact_const, particle_const, particle, dt, serial, flags, contact_vec)
+def make_advance(hot):
+    """The step kernel with the hot arrays (fields.HOT_MODEL, HOT_STATE) annotated by
+    ``hot`` (fields.ND_HOT: ndarrays, compiled once; fields.FIELD_HOT: Taichi fields,
+    compiled per scene)."""
+
+    @ti.kernel
+    def advance(
+            # model (inputs)
+            bond_ab: hot.i2, bond_const: hot.f2, layout: hot.f2, particle_const: hot.f2,
+            particle_kind: hot.i, csr: hot.i, wall_geom: nd_v3_2, wall_const: nd_f2, contact_const: nd_f,
+            dt: f64, alpha: f64, max_move: f64, step: ti.i32,
+            n_points: ti.template(), bilinear: ti.template(), quasi_static: ti.template(),
+            has_bonds: ti.template(), has_walls: ti.template(), has_external: ti.template(),
+            has_servo: ti.template(), has_contacts: ti.template(), serial: ti.template(),
+            parallel_walls: ti.template(),
+            # state (read and written)
+            particle: hot.v3_2, bond_vec: hot.v3_2, point_f: hot.f3, point_int: hot.i3,
+            wall: nd_v3_2, wall_load: nd_f2, flags: nd_i, log: nd_f2,
+            contact_pair: nd_i2, contact_vec: nd_v3_2, contact_csr: nd_i, wall_lists: nd_i):
+        """One whole step: integrate with the forces of the current configuration (bond
+        forces computed at the end of the previous step, wall contacts now), move the walls,
+        then compute the bond forces of the new configuration from the velocities that moved
+        the particles there (so a bond's increments always match the motion exactly).
+        ``serial`` runs every loop on one thread (small scenes: a parallel loop costs ~0.1 ms
+        to dispatch here, more than a few thousand bonds take to compute)."""
+        integrate_phase(csr, bond_const, bond_vec, contact_csr, contact_vec, contact_const, has_contacts,
+                        particle_const, particle_kind, wall_geom, wall_const,
+                        dt, alpha, max_move, step, quasi_static, has_walls, has_external, has_servo,
+                        serial, parallel_walls, particle, wall, flags, wall_load, wall_lists)
+        if ti.static(has_bonds):
+            bond_phase(bond_ab, bond_const, layout, particle_const, particle, dt, step + 1, n_points,
+                       bilinear, serial, bond_vec, point_f, point_int, flags, log)
+        if ti.static(has_contacts):
+            contact_phase(contact_pair, contact_const, particle_const, particle, dt, serial, flags, contact_vec)
+    return advance
+
+
+ADVANCE = {name: make_advance(hot) for name, hot in STORAGES.items()}
+advance = ADVANCE["ndarray"]

@@ -5,6 +5,7 @@ use N particles, M bonds, P local points per bond, W walls. SI units throughout.
 """
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -24,6 +25,51 @@ def to_nd(array: np.ndarray, dtype, vec: int = 0):
         nd = ti.ndarray(dtype, shape=array.shape)
     nd.from_numpy(array)
     return nd
+
+
+def is_field(array) -> bool:
+    """Whether ``array`` is a Taichi field (else a ``ti.ndarray``)."""
+    return isinstance(array, ti.Field)
+
+
+def vector_width(array) -> int:
+    """Components of a vector element of a ti.ndarray or field (0: scalar elements)."""
+    if is_field(array):
+        return int(array.n) if isinstance(array, ti.MatrixField) else 0
+    shape = tuple(getattr(array, "element_shape", ()) or ())
+    return int(shape[0]) if shape else 0
+
+
+def to_fields(nd: dict, names, owner) -> None:
+    """Move ``nd[name]`` for each of ``names`` from ``ti.ndarray`` into Taichi fields of the
+    same shape, element type and contents (fields.py, "Storage"), all placed in one SNode
+    tree that is destroyed when ``owner`` is garbage-collected. Names already in fields
+    are left as they are."""
+    names = [k for k in names if not is_field(nd[k])]
+    if not names:
+        return
+    host = {k: nd[k].to_numpy() for k in names}        # (no kernel may run while a builder is open)
+    fb = ti.FieldsBuilder()
+    placed = {}
+    for name in names:
+        a, data = nd[name], host[name]
+        if vector_width(a):
+            f, shape = ti.Vector.field(vector_width(a), a.dtype), data.shape[:-1]
+        else:
+            f, shape = ti.field(a.dtype), data.shape
+        fb.dense(ti.axes(*range(len(shape))), shape).place(f)
+        placed[name] = (f, data)
+    tree = fb.finalize()
+    for name, (f, data) in placed.items():
+        f.from_numpy(data)
+        nd[name] = f
+    from .backend import generation
+    born = generation()
+
+    def free(tree=tree, born=born):
+        if generation() == born:             # not after a re-init of Taichi (tree already gone)
+            tree.destroy()
+    weakref.finalize(owner, free).atexit = False
 
 
 @dataclass
@@ -65,14 +111,14 @@ class Model:
         return self.mode == QUASI_STATIC
 
     def memory_bytes(self) -> dict:
-        """Bytes allocated per Model field (ti.ndarrays only)."""
+        """Bytes allocated per Model array."""
         return {k: nbytes(v) for k, v in self.nd.items()}
 
 
 def nbytes(nd) -> int:
-    """Bytes held by a ti.ndarray (scalar or vector elements)."""
+    """Bytes held by a ti.ndarray or field (scalar or vector elements)."""
     n = int(np.prod(tuple(nd.shape)))
-    element = int(np.prod(getattr(nd, "element_shape", ()) or (1,)))
+    element = max(vector_width(nd), 1)
     size = 4 if "32" in str(nd.dtype) else 8
     return n * element * size
 

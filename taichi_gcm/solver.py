@@ -12,11 +12,15 @@ from . import kernels as K
 from .errors import BlowUpError
 import taichi as ti
 
-from .model import Model, State, to_nd
+from .model import Model, State, is_field, to_fields, to_nd, vector_width
 
 CRACK_DTYPE = np.dtype([("bond", np.int32), ("point", np.int32), ("mode", np.int32), ("step", np.int32),
                         ("x", np.float64, 3), ("n", np.float64, 3), ("approx", np.bool_)])
 SERIAL_BELOW = 3000  # bond points + particles
+# hot arrays in Taichi fields from this much work on (bond points + particles): x1.3-1.4 per
+# step for ~3-5 s of compilation per scene (docs/performance.md, optimisation 4); the
+# tests' tiny scenes stay below it and share one compiled ndarray kernel
+FIELDS_FROM = 20_000
 MODE_NAMES = {K.POINT_TENSION: "tension", K.POINT_SHEAR: "shear"}
 
 
@@ -25,7 +29,7 @@ class Solver:
     gather, damping, centred differences) -> walls move."""
 
     def __init__(self, model: Model, state: State | None = None, sync_every: int = 200,
-                 serial: bool | None = None, parallel_walls: bool | None = None):
+                 serial: bool | None = None, parallel_walls: bool | None = None, storage: str | None = None):
         self.model = model
         self.state = state if state is not None else model.state()
         self.sync_every = int(sync_every)
@@ -39,6 +43,13 @@ class Solver:
             from .backend import current_arch
             parallel_walls = current_arch() not in (None, "cpu")
         self.parallel_walls = bool(parallel_walls)
+        # where the hot arrays live (fields.py, "Storage"): "ndarray" or "fields"
+        if storage is None:
+            storage = "fields" if work >= FIELDS_FROM else "ndarray"
+        if storage not in K.STORAGES:
+            from .errors import InputError
+            raise InputError(f"Solver: unknown storage {storage!r}; use one of {', '.join(K.STORAGES)}")
+        self.storage = storage
         self.rebuilds = 0                    # neighbour-search rebuilds so far
         self.overruns = 0                    # rebuilds that came late (a particle moved > skin)
         if model.contacts or model.n_walls:
@@ -49,7 +60,8 @@ class Solver:
     def step(self, n: int = 1) -> None:
         """Run ``n`` steps; raises BlowUpError naming the step and particle on instability."""
         m, s = self.model, self.state
-        mn, sn = m.nd, s.nd
+        mn, sn = self._storage()
+        advance = K.ADVANCE[self.storage]
         done = 0
         while done < n:
             chunk = min(self.sync_every, n - done)
@@ -62,10 +74,24 @@ class Solver:
                           sn["wall_load"], sn["flags"], sn["log"], sn["contact_pair"], sn["contact_vec"],
                           sn["contact_csr"], sn["wall_lists"])
             for _ in range(chunk):
-                K.advance(*args_model, s.step, *flags, *args_state)
+                advance(*args_model, s.step, *flags, *args_state)
                 s.step += 1
             done += chunk
             self.check()
+
+    def _storage(self):
+        """(model.nd, state.nd) with the hot arrays in this solver's storage (a restored or
+        replaced State arrives in ndarrays; a Model shared with an ndarray solver is
+        moved back)."""
+        m, st = self.model, self.state
+        for owner, nd, names in ((m, m.nd, K.HOT_MODEL), (st, st.nd, K.HOT_STATE)):
+            if self.storage == "fields":
+                to_fields(nd, names, owner)
+            elif any(is_field(nd[k]) for k in names):
+                for k in names:
+                    if is_field(nd[k]):
+                        nd[k] = to_nd(nd[k].to_numpy(), nd[k].dtype, vector_width(nd[k]))
+        return m.nd, st.nd
 
     def check(self) -> np.ndarray:
         """Read the flags: raise on blow-up, grow the crack log. Returns the flags."""
@@ -93,7 +119,9 @@ class Solver:
             st.nd["flags"].from_numpy(flags)
             self.rebuilds += 1
             return 0
-        from .contacts import build_contacts
+        from .contacts import BUILD_CONTACTS
+        build_contacts = BUILD_CONTACTS[self.storage]
+        self._storage()
         N = m.n_particles
         x = st.positions()
         skin = m.info["skin"]
@@ -132,7 +160,9 @@ class Solver:
         return total
 
     def _rebuild_wall_lists(self) -> None:
-        from .contacts import build_wall_lists
+        from .contacts import BUILD_WALL_LISTS
+        build_wall_lists = BUILD_WALL_LISTS[self.storage]
+        self._storage()
         m, st = self.model, self.state
         N, W = m.n_particles, m.n_walls
         cap = max((st.nd["wall_lists"].shape[0] - W - N - 2) // 2, N // 4, 16)

@@ -1,6 +1,7 @@
 """Shared fixtures: Taichi on the CPU backend, f64, initialised once per test session.
 
-Scenes hold their data in ti.ndarrays, so tests need no ti.reset between them: each
+Small scenes hold their data in ti.ndarrays (large ones in fields that go with the
+scene, tests/test_storage.py), so tests need no ti.reset between them: each
 scene's memory goes with it and compiled kernels are shared (a reset would recompile).
 """
 import numpy as np
