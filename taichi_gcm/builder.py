@@ -178,6 +178,12 @@ class ModelBuilder:
             # on a bonded one, each 2 (Kn + Ks) with Kn = E_c pi r^2 / (2 r)
             n_bonds_i = np.diff(start)
             contact_kt = np.where(n_bonds_i > 0, 2, 6) * 2 * (1 + cmat.eta) * cmat.E_compression * np.pi * r / 2
+        if W:
+            # walls: a particle may press on two at once (a platen and a membrane panel), each
+            # adding 2 k_w with k_w = factor E pi r, as the quasi-static mass scaling counts them
+            kmods = np.sort(wall_const[:W, K.WC_KMOD])[::-1]
+            wall_kt = 2.0 * kmods[:2].sum() * np.pi * r
+            contact_kt = wall_kt if contact_kt is None else contact_kt + wall_kt
         crit = critical_dt(mass, inertia, const, incidence, start, kind, contact_kt)
         if mode == QUASI_STATIC:
             step_dt = 1.0 if dt is None else float(dt)
@@ -290,7 +296,7 @@ def bond_stiffness_sums(const, incidence, start):
 def critical_dt(mass, inertia, const, incidence, start, kind, contact_kt=None) -> float:
     """Smallest ``2 sqrt(m / k_t)`` and ``2 sqrt(I / k_theta)`` over free particles (the
     centred-difference limit with the eq. 18 stiffness bound; ``contact_kt`` (N,) adds an
-    allowance for unbonded contacts); inf when no particle has any stiffness."""
+    allowance for unbonded contacts and walls); inf when no particle has any stiffness."""
     n = len(mass)
     kt, kth = np.zeros(n), np.zeros(n)
     if len(incidence):

@@ -99,3 +99,27 @@ def test_parallel_chunked_wall_reaction_equals_the_serial_sum(serial):
               np.sum(0.5 * A1.E_compression * np.pi * r[:5] * ov[:5])]
     assert forces[False] == pytest.approx(expect, rel=1e-9)          # overlaps from positions: round-off
     assert forces[True] == pytest.approx(forces[False], rel=1e-13)
+
+
+@pytest.mark.parametrize("factor", [1.0, 30.0])
+def test_dynamic_time_step_allows_for_stiff_walls(factor):
+    """A free bonded pair flies into a wall in dynamic mode with no damping, at the
+    automatic time step: the step must allow for the wall's contact stiffness (a wall 30x
+    stiffer than the platens would otherwise make the centred differences unstable),
+    and the bounce gives back the kinetic energy it took (elastic wall)."""
+    b = ModelBuilder()
+    b.add_particles([[0.0, 0.0, 1.5 * R], [0.0, 0.0, 3.5 * R]], R)
+    b.add_bonds([[0, 1]], A1)
+    b.add_wall((0, 0, 0), (0, 0, 1), stiffness_factor=factor)
+    model = b.finalize(mode="dynamic", alpha=0.0)
+    kw = factor * A1.E_compression * np.pi * R
+    assert model.dt <= 2 * np.sqrt(model.host["mass"][0] / (2 * kw))    # the wall's own limit
+    sv = Solver(model)
+    v0 = 0.05                                                          # m/s towards the wall
+    sv.state.set_velocity([0, 1], [[0, 0, -v0], [0, 0, -v0]])
+    ke0 = sv.kinetic_energy()
+    gap_steps = int(0.5 * R / (v0 * model.dt))
+    sv.step(3 * gap_steps)
+    v = sv.state.velocities()
+    assert np.all(v[:, 2] > 0)                                          # it bounced
+    assert sv.kinetic_energy() + sv.elastic_energy() == pytest.approx(ke0, rel=0.05)
