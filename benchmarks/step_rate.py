@@ -245,10 +245,12 @@ def scaling_exponent(rows: list[dict], layout: str, threads: int, key: str = "cp
     """Least-squares slope of log(step time) against log(particles), taichi-gcm f64
     (CPU-time step rate by default: the load of a shared machine varies between rows)."""
     import numpy as np
-    pts = sorted((r["n_particles"], 1.0 / r[key]) for r in rows if key in r
-                 if r["code"] == "taichi-gcm" and r["layout"] == layout and r["precision"] == "f64"
-                 and r["threads"] == threads)
-    if len(pts) < 2:
+    mine = [r for r in rows if key in r and r["code"] == "taichi-gcm" and r["layout"] == layout
+            and r["precision"] == "f64" and r["threads"] == threads]
+    if len({r.get("storage") for r in mine}) > 1:             # a storage comparison: the default's rows
+        mine = [r for r in mine if r.get("storage") == "fields"]
+    pts = sorted((r["n_particles"], 1.0 / r[key]) for r in mine)
+    if len({n for n, _ in pts}) < 2:
         return None
     n, t = np.log([p[0] for p in pts]), np.log([p[1] for p in pts])
     return float(np.polyfit(n, t, 1)[0]), pts
