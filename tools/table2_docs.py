@@ -31,6 +31,12 @@ def run_dirs(paths: list[str]) -> list[str]:
     return out
 
 
+def run_name(d) -> str:
+    """A run's name as table2.json records it: campaign folder / run folder (no machine path)."""
+    d = Path(d).resolve()
+    return f"{d.parent.name}/{d.name}"
+
+
 def table_from_runs(dirs: list[str]) -> dict:
     latest = {}
     for d in run_dirs(dirs):
@@ -44,7 +50,7 @@ def table_from_runs(dirs: list[str]) -> dict:
     table = summarise(CampaignSettings(sets=tuple(names)), runs, results)
     for name in names:
         table["sets"][name]["runs"] = {f"{r['test']}-{r['confinement_MPa']:g}MPa": dict(
-            dir=str(d), rate_m_per_step=r["rate_m_per_step"], peak_MPa=r["peak_MPa"], steps=r["steps"],
+            run=run_name(d), rate_m_per_step=r["rate_m_per_step"], peak_MPa=r["peak_MPa"], steps=r["steps"],
             wall_s=r["wall_s"], status=r["status"]) for d, r in zip(dirs, results) if r["params"] == name}
     return table
 
