@@ -451,7 +451,10 @@ def _result(scene: LabScene, load: LoadSettings, solver: Solver, history: Histor
                         **{f"state.{k}": v for k, v in state_mem.items()}}
     res["compiled_features"] = dict(points_per_bond=m.n_points, bilinear=m.bilinear, walls=m.n_walls,
                                     membrane_panels=int(len(scene.membrane)), servo=m.servo,
-                                    unbonded_contacts=m.contacts, quasi_static=m.quasi_static)
+                                    unbonded_contacts=m.contacts, quasi_static=m.quasi_static,
+                                    storage=solver.storage)
+    if "membrane_particles_per_panel" in scene.info:
+        res["membrane_particles_per_panel"] = scene.info["membrane_particles_per_panel"]
     res["neighbour_rebuilds"] = solver.rebuilds
     res["load_settings"] = dict(asdict(load), rate=load.rate_for(scene.test),
                                 max_strain=load.max_strain_for(scene.test))

@@ -11,6 +11,7 @@ import pytest
 from taichi_gcm.assembly import FORMAT
 from taichi_gcm.checkpoint import FORMAT_VERSION, HEADER, MAGIC
 from taichi_gcm.cli import main
+from taichi_gcm.errors import InputError
 
 SPEC = {"name": '"probe"', "shape": '"cylinder"', "diameter_mm": "10.0", "height_mm": "20.0", "d_min_mm": "1.50",
         "d_max_mm": "2.49", "porosity": "0.35", "seed": "1"}
@@ -205,3 +206,14 @@ def test_each_malformed_input_has_its_own_message():
     for case, message in MESSAGES.items():
         by_message.setdefault(message, []).append(case)
     assert [c for c in by_message.values() if len(c) > 1] == []
+
+
+def test_membrane_with_more_panels_than_the_specimen_can_fill_is_refused(tiny):
+    from taichi_gcm.materials import parameter_set
+    from taichi_gcm.scenes.labtest import MIN_PANEL_PARTICLES, SceneSettings, build_scene
+    args = ("triaxial", tiny.x, tiny.r, tiny.edges, tiny.geometry, parameter_set("GCM-A1"))
+    with pytest.raises(InputError, match=r"32 x 16 panels on 246 particles.*use fewer panels"):
+        build_scene(*args, SceneSettings(membrane_sectors=32, membrane_levels=16))
+    cover = build_scene(*args).info["membrane_particles_per_panel"]      # the default 16 x 8
+    assert cover["median"] >= MIN_PANEL_PARTICLES and cover["max"] >= cover["median"] >= cover["min"] >= 0
+    assert cover["outer_particles"] < len(tiny.r)

@@ -80,14 +80,47 @@ def build_scene(test: str, x, r, edges, geometry: dict, material: Material,
     z_high = float(np.max(x[:, 2] + r))
     bottom = b.add_wall((0.0, 0.0, z_low), (0.0, 0.0, 1.0), stiffness_factor=PLATEN_FACTOR, kind=0)
     top = b.add_wall((0.0, 0.0, z_high), (0.0, 0.0, -1.0), stiffness_factor=PLATEN_FACTOR, kind=0)
-    membrane, areas = [], []
+    membrane, areas, info = [], [], dict(z_low=z_low, z_high=z_high)
     if test == "triaxial":
         membrane, areas = _add_membrane(b, x, r, geometry, settings, z_low, z_high)
+        info["membrane_particles_per_panel"] = panel_coverage(x, r, settings)
     model = b.finalize(mode=settings.mode, alpha=settings.alpha, servo=test == "triaxial",
                        contacts=settings.contacts)
     return LabScene(test=test, model=model, bottom=bottom, top=top, membrane=np.array(membrane, int),
                     panel_area=np.array(areas), geometry=dict(geometry), height0=z_high - z_low,
-                    info=dict(z_low=z_low, z_high=z_high))
+                    info=info)
+
+
+MIN_PANEL_PARTICLES = 2      # median outer-layer particles per membrane panel (below: refused)
+
+
+def panel_coverage(x, r, settings: SceneSettings) -> dict:
+    """Outer-layer particles (centre within a mean diameter of the specimen's surface)
+    in front of each membrane panel: min, median, max over the panels.
+
+    Raises InputError when the median is below ``MIN_PANEL_PARTICLES``: panels that press
+    on one particle or none cannot spread the confinement (on the 1,006-particle ``small``
+    cylinder, 32 x 16 panels (median 1) never settled the isotropic stage; 16 x 8 has a
+    median of 4.5, the 7,800-particle ``coarse`` 21)."""
+    n_s, n_l = settings.membrane_sectors, settings.membrane_levels
+    rho_i = np.hypot(x[:, 0], x[:, 1])
+    rho = np.max(rho_i + r)
+    outer = rho_i + r >= rho - 2.0 * np.mean(r)
+    z_low, z_high = np.min(x[:, 2] - r), np.max(x[:, 2] + r)
+    theta = np.mod(np.arctan2(x[:, 1], x[:, 0]), 2 * np.pi)
+    sector = np.minimum((theta / (2 * np.pi) * n_s).astype(int), n_s - 1)
+    level = np.clip(((x[:, 2] - z_low) / (z_high - z_low) * n_l).astype(int), 0, n_l - 1)
+    counts = np.bincount((level * n_s + sector)[outer], minlength=n_s * n_l)
+    cover = dict(min=int(counts.min()), median=float(np.median(counts)), max=int(counts.max()),
+                 outer_particles=int(outer.sum()))
+    if cover["median"] < MIN_PANEL_PARTICLES:
+        most = max(int(outer.sum()) // (2 * MIN_PANEL_PARTICLES), 6)
+        raise InputError(
+            f"membrane of {n_s} x {n_l} panels on {len(r)} particles: a panel faces a median of "
+            f"{cover['median']:g} outer-layer particles (of {cover['outer_particles']}), too few to "
+            f"spread the confinement (at least {MIN_PANEL_PARTICLES}); use fewer panels "
+            f"(membrane_sectors x membrane_levels <= about {most}, e.g. 8 x 4) or a larger specimen")
+    return cover
 
 
 def _add_membrane(b, x, r, geometry, settings, z_low, z_high):
