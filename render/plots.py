@@ -161,18 +161,22 @@ def mohr_coulomb(spec) -> tuple[float, float]:
 
 def friction_cohesion(q: float, n: float) -> tuple[float, float]:
     """(phi [deg], c [MPa]) of the line sigma_1 = q + N sigma_3 (N > 0)."""
-    phi = np.degrees(np.arcsin((n - 1.0) / (n + 1.0)))
-    return float(phi), float(q / (2.0 * np.sqrt(n)))
+    from taichi_gcm.measure import friction_cohesion as phi_c
+    return phi_c(q, n)
 
 
 def fit_mohr_coulomb(points) -> tuple[float, float]:
     """Least-squares (q [MPa], N [-]) of sigma_1 = q + N sigma_3 through ``points``
-    (n, 2) = (sigma_3, sigma_1) [MPa]; needs two distinct sigma_3."""
+    (n, 2) = (sigma_3, sigma_1) [MPa] (``taichi_gcm.measure.mohr_coulomb``); needs two
+    distinct sigma_3 and a positive slope."""
+    from taichi_gcm.errors import GcmError
+    from taichi_gcm.measure import mohr_coulomb as fit
     pts = np.asarray(points, dtype=float).reshape(-1, 2)
-    if np.unique(pts[:, 0]).size < 2:
-        raise RenderArgumentError("a Mohr-Coulomb fit needs peaks at two or more confinements")
-    n, q = np.polyfit(pts[:, 0], pts[:, 1], 1)
-    return float(q), float(n)
+    try:
+        line = fit(pts[:, 0], pts[:, 1])
+    except GcmError as e:
+        raise RenderArgumentError(str(e)) from None
+    return line["q"], line["N"]
 
 
 def envelope_points(run_dirs: Sequence[str | Path]) -> np.ndarray:

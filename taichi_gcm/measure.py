@@ -60,8 +60,14 @@ def mohr_coulomb(sigma3, sigma1):
     N, q = np.polyfit(s3, s1, 1)
     if N <= 0:
         raise GcmError(f"Mohr-Coulomb fit gives a non-positive slope N = {N:.3g}: peaks {list(zip(s3, s1))}")
-    phi = math.degrees(math.asin((N - 1) / (N + 1)))
-    return dict(q=float(q), N=float(N), phi_deg=float(phi), c=float(q / (2 * math.sqrt(N))))
+    phi, c = friction_cohesion(q, N)
+    return dict(q=float(q), N=float(N), phi_deg=phi, c=c)
+
+
+def friction_cohesion(q: float, N: float) -> tuple[float, float]:
+    """(friction angle [deg], cohesion [unit of q]) of the line ``sigma_1 = q + N sigma_3``
+    (N > 0): ``phi = asin((N-1)/(N+1))``, ``c = q / (2 sqrt N)`` (SPEC §5)."""
+    return float(math.degrees(math.asin((N - 1) / (N + 1)))), float(q / (2 * math.sqrt(N)))
 
 
 def secant_friction_angles(sigma3, sigma1) -> list[dict]:
