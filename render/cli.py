@@ -52,6 +52,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("run_dir", metavar="RUN_DIR", help="run directory written by taichi-gcm")
     parser.add_argument("--views", help=f"comma-separated crack views out of {','.join(VIEWS)}")
     parser.add_argument("--size", default="1200x900", help="image size WIDTHxHEIGHT (default 1200x900)")
+    parser.add_argument("--until", metavar="peak|STEP",
+                        help="crack views of the cracks formed up to the peak or a step "
+                             "(crack_<view>_peak.png / crack_<view>_step<STEP>.png)")
     parser.add_argument("--plots", action="store_true", help="stress-strain / load and crack-count plots")
     parser.add_argument("--animate", action="store_true", help="crack-growth GIF (and MP4 if imageio-ffmpeg)")
     parser.add_argument("--frames", type=int, default=30, help="animation frames (default 30)")
@@ -81,7 +84,7 @@ def main(argv: list[str]) -> int:
 
     written: list[Path] = []
     if views:
-        written += render_crack_views(run_dir, out_dir, views=views, size=size)
+        written += render_crack_views(run_dir, out_dir, views=views, size=size, until=args.until)
     if args.plots:
         written += plot_run(run_dir, out_dir)
     if args.animate:

@@ -8,7 +8,9 @@ one mesh built by ``render.meshes.disc_polygons`` in a single vectorised call. T
 inside a faint translucent outline of the specimen (cylinder or Brazilian disc, from
 ``result.json["geometry"]``), with a title, a legend with the count of each mode (or
 "no cracks") and a scale bar. The views are those of ``render.scene.VIEWS``; ``cut``
-removes the front half (y < 0) so cracks inside the specimen are visible.
+removes the front half (y < 0) so cracks inside the specimen are visible; ``until``
+("peak" or a step) draws only the cracks formed up to then: a specimen taken to 70%
+post-peak is cracked nearly everywhere, the pattern at the peak shows where it failed.
 """
 
 from __future__ import annotations
@@ -17,17 +19,34 @@ from pathlib import Path
 
 from . import scene
 from .errors import RenderArgumentError
-from .run_io import geometry_of, load_cracks, load_result, require_run_dir
+from .run_io import geometry_of, load_cracks, load_result, peak_step, require_run_dir
+
+
+def until_step(run_dir: Path, result: dict, until) -> tuple[int | None, str]:
+    """(last step drawn or None for all, title suffix) of an ``until`` argument: None,
+    "peak" or a step number (int >= 0)."""
+    if until is None:
+        return None, ""
+    if until == "peak":
+        return peak_step(run_dir, result), " - to peak"
+    if isinstance(until, str) and until.isdigit():
+        until = int(until)
+    if not isinstance(until, int) or isinstance(until, bool) or until < 0:
+        raise RenderArgumentError(f"until must be 'peak' or a step number >= 0, got {until!r}")
+    return until, f" - to step {until}"
 
 
 def _render_jobs(run_dir: Path, jobs: list[tuple[str, bool, Path]],
-                 size: tuple[int, int]) -> list[Path]:
+                 size: tuple[int, int], until=None) -> list[Path]:
     """Render ``jobs`` [(view, cut, out_png)] of one run; one plotter serves all jobs
     with the same ``cut``, only the camera and scale bar change between them."""
     result = load_result(run_dir)
     geometry = geometry_of(result, run_dir / "result.json")
     cracks = load_cracks(run_dir)
-    title = scene.run_title(result)
+    last, suffix = until_step(run_dir, result, until)
+    if last is not None:
+        cracks = cracks.select(cracks.step <= last)
+    title = scene.run_title(result) + suffix
     bar = scene.scale_bar_length(geometry.diameter)
     for cut in (False, True):
         todo = [(view, out_png) for view, c, out_png in jobs if c == cut]
@@ -51,7 +70,7 @@ def _render_jobs(run_dir: Path, jobs: list[tuple[str, bool, Path]],
 
 
 def render_crack_map(run_dir: str | Path, out_png: str | Path, view: str = "iso",
-                     size: tuple[int, int] = (1200, 900), cut: bool = False) -> Path:
+                     size: tuple[int, int] = (1200, 900), cut: bool = False, until=None) -> Path:
     """Render the crack map of one run to a PNG.
 
     run_dir: a run directory (needs result.json and cracks.csv).
@@ -60,21 +79,24 @@ def render_crack_map(run_dir: str | Path, out_png: str | Path, view: str = "iso"
     size: (width, height) in pixels.
     cut: remove the y < 0 half of the specimen and its cracks (``view="cut"`` implies
     it; with another view it cuts and keeps that camera).
+    until: None (every crack), "peak" (cracks up to the peak of the stress or load
+    history) or a step number (cracks up to that step).
     Returns the PNG path.
     """
     run_dir = require_run_dir(run_dir)
     size = scene.check_size(size)
     if view not in scene.VIEWS:
         raise RenderArgumentError(f"unknown view {view!r}; choose from {', '.join(scene.VIEWS)}")
-    return _render_jobs(run_dir, [(view, cut or view == "cut", Path(out_png))], size)[0]
+    return _render_jobs(run_dir, [(view, cut or view == "cut", Path(out_png))], size, until)[0]
 
 
 def render_crack_views(run_dir: str | Path, out_dir: str | Path | None = None,
                        views: tuple[str, ...] | list[str] = scene.VIEWS,
-                       size: tuple[int, int] = (1200, 900)) -> list[Path]:
+                       size: tuple[int, int] = (1200, 900), until=None) -> list[Path]:
     """Render ``crack_<view>.png`` for each of ``views`` (default front, side, top, iso,
-    cut) into ``out_dir`` (default: the run directory). Returns the PNG paths in
-    ``views`` order."""
+    cut) into ``out_dir`` (default: the run directory); with ``until`` (see
+    ``render_crack_map``) ``crack_<view>_peak.png`` / ``crack_<view>_step<N>.png``.
+    Returns the PNG paths in ``views`` order."""
     run_dir = require_run_dir(run_dir)
     size = scene.check_size(size)
     bad = [v for v in views if v not in scene.VIEWS]
@@ -82,5 +104,6 @@ def render_crack_views(run_dir: str | Path, out_dir: str | Path | None = None,
         raise RenderArgumentError(
             f"unknown view(s) {', '.join(bad) or '(none given)'}; choose from {', '.join(scene.VIEWS)}")
     out_dir = Path(out_dir) if out_dir is not None else run_dir
-    jobs = [(v, v == "cut", out_dir / f"crack_{v}.png") for v in dict.fromkeys(views)]
-    return _render_jobs(run_dir, jobs, size)
+    tag = "" if until is None else "_peak" if until == "peak" else f"_step{until}"
+    jobs = [(v, v == "cut", out_dir / f"crack_{v}{tag}.png") for v in dict.fromkeys(views)]
+    return _render_jobs(run_dir, jobs, size, until)

@@ -204,6 +204,15 @@ def load_history(run_dir: str | Path) -> dict[str, np.ndarray]:
     return hist
 
 
+def peak_step(run_dir: str | Path, result: dict | None = None) -> int:
+    """The step of the peak of a run: largest axial stress (uniaxial, triaxial) or platen
+    load (Brazilian) in ``history.csv``, the first such row on a tie."""
+    result = load_result(run_dir) if result is None else result
+    hist = load_history(run_dir)
+    column = "load_N" if result["test"] == "brazilian" else "axial_stress_MPa"
+    return int(hist["step"][int(np.argmax(hist[column]))])
+
+
 def load_cracks(run_dir: str | Path) -> Cracks:
     """``cracks.csv`` as ``Cracks`` (an intact run has a header-only file: zero rows)."""
     path = _require_file(run_dir, "cracks.csv")

@@ -80,7 +80,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--threads", type=_positive(int, "--threads"), default=None)
     run.add_argument("--arch", default="cpu", choices=("cpu", "cuda", "gpu"))
     run.add_argument("--no-progress", action="store_true", help="no progress line on stderr")
-    run.add_argument("--no-render", action="store_true", help="skip crack_map.png")
+    run.add_argument("--no-render", action="store_true", help="skip crack_map.png and crack_map_peak.png")
     run.add_argument("--checkpoint-every", type=_positive(int, "--checkpoint-every"), default=None,
                      help="write the whole state every N steps (a multiple of --record-every) to "
                      "OUT/checkpoints, keeping the last two; continue with 'taichi-gcm resume OUT'")
@@ -89,7 +89,7 @@ def build_parser() -> argparse.ArgumentParser:
     res.add_argument("--threads", type=_positive(int, "--threads"), default=None)
     res.add_argument("--arch", default="cpu", choices=("cpu", "cuda", "gpu"))
     res.add_argument("--no-progress", action="store_true", help="no progress line on stderr")
-    res.add_argument("--no-render", action="store_true", help="skip crack_map.png")
+    res.add_argument("--no-render", action="store_true", help="skip crack_map.png and crack_map_peak.png")
     t2 = sub.add_parser("table2", help="the Table 2 campaign: uniaxial, triaxial set and Brazilian per set")
     t2.add_argument("--sets", default="GCM-A1,GCM-A2,GCM-B1,GCM-B2,GCM-A3")
     t2.add_argument("--out", default="runs/table2")
@@ -214,7 +214,8 @@ def _report(args, out: Path, result: dict, what: str) -> int:
     summary = ", ".join(f"{k}={result[k]:.4g}" if isinstance(result.get(k), float) else f"{k}={result.get(k)}"
                         for k in keys if k in result)
     print(f"{what} on {result['assembly']}: {summary}")
-    print(f"wrote {out}/result.json, history.csv, cracks.csv" + ("" if args.no_render else ", crack_map.png"))
+    print(f"wrote {out}/result.json, history.csv, cracks.csv"
+          + ("" if args.no_render else ", crack_map.png, crack_map_peak.png"))
     return EXIT_OK
 
 
@@ -331,6 +332,7 @@ def _crack_map(out: Path) -> None:
         print(f"taichi-gcm: warning: no crack map, render layer unavailable ({exc})", file=sys.stderr)
         return
     render_crack_map(out, out / "crack_map.png")
+    render_crack_map(out, out / "crack_map_peak.png", until="peak")     # where it failed
 
 
 if __name__ == "__main__":                                   # pragma: no cover

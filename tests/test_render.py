@@ -514,3 +514,32 @@ def test_crack_discs_have_their_points_share_of_the_bond_area(tmp_path):
     assert np.allclose(cracks.rb, 1e-3 * np.sqrt(P), rtol=1e-5)
     assert np.allclose(P * np.pi * cracks.disc_radius ** 2, np.pi * cracks.rb ** 2, rtol=1e-5)
     assert len(cracks.select(cracks.mode == 0)) == 20 and cracks.select(cracks.mode == 0).disc_scale == cracks.disc_scale
+
+
+def test_crack_map_until_the_peak_draws_only_the_cracks_formed_by_then(runs, tmp_path):
+    from render import TENSION_RGB, render_crack_map
+    from render.errors import RenderArgumentError
+    from render.run_io import load_cracks, load_history, peak_step
+
+    run = runs["fractured"]
+    hist = load_history(run)
+    peak = peak_step(run)
+    assert hist["axial_stress_MPa"][hist["step"] == peak][0] == hist["axial_stress_MPa"].max()
+    assert 0 < peak < hist["step"].max()                              # the synthetic run peaks at 83%
+    cracks = load_cracks(run)
+    assert 0 < np.count_nonzero(cracks.step <= peak) < len(cracks)
+    size = (480, 480)
+    pixels = {until: count_color(read_png(render_crack_map(run, tmp_path / f"{until}.png", view="front",
+                                                           size=size, until=until)), TENSION_RGB)
+              for until in (None, "peak", 0)}
+    assert pixels[None] > pixels["peak"] > pixels[0] >= 0
+    assert pixels[0] < 0.02 * pixels[None]                            # "no cracks": only the outline
+    for bad in ("end", -5, 1.5, True):
+        with pytest.raises(RenderArgumentError, match="until must be 'peak' or a step number"):
+            render_crack_map(run, tmp_path / "bad.png", until=bad)
+
+
+def test_cli_until_writes_peak_views(runs, tmp_path, capsys):
+    from render.cli import main
+    assert main([str(runs["fractured"]), "--views", "iso,cut", "--until", "peak", "--out", str(tmp_path)]) == 0
+    assert (tmp_path / "crack_iso_peak.png").is_file() and (tmp_path / "crack_cut_peak.png").is_file()
