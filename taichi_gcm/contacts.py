@@ -143,20 +143,9 @@ def make_build_contacts(hot):
         for i in range(n_part):
             count[i] = 0
         for i in range(n_part):
-            xi = particle[i, P_X]
-            ri = particle_const[i, PC_R]
-            cc = cell_of(xi, origin, h, ti.Vector([nx, ny, nz]))
-            found = 0
-            for dx, dy, dz in ti.ndrange((-1, 2), (-1, 2), (-1, 2)):
-                a, b, c3 = cc[0] + dx, cc[1] + dy, cc[2] + dz
-                if 0 <= a < nx and 0 <= b < ny and 0 <= c3 < nz:
-                    cid = (a * ny + b) * nz + c3
-                    for k in range(cell_start[cid], cell_start[cid + 1]):
-                        j = cell_items[k]
-                        if j > i and (particle[j, P_X] - xi).norm() - ri - particle_const[j, PC_R] < skin:
-                            if not bonded(i, j, csr, bond_ab, n_part, has_bonds):
-                                found += 1
-            count[i] = found
+            count[i] = neighbour_pairs(i, False, 0, origin, h, grid_i, skin, has_bonds, particle, particle_const,
+                                       csr, bond_ab, cell_start, cell_items, old_pair, old_vec, old_start,
+                                       new_pair, new_vec)
         ti.loop_config(serialize=True)
         for _ in range(1):
             new_start[0] = 0
@@ -167,30 +156,9 @@ def make_build_contacts(hot):
             if total > cap:
                 flags[FL_CONTACT_OVERFLOW] = 1
         for i in range(n_part):
-            xi = particle[i, P_X]
-            ri = particle_const[i, PC_R]
-            cc = cell_of(xi, origin, h, ti.Vector([nx, ny, nz]))
-            slot = new_start[i]
-            for dx, dy, dz in ti.ndrange((-1, 2), (-1, 2), (-1, 2)):
-                a, b, c3 = cc[0] + dx, cc[1] + dy, cc[2] + dz
-                if 0 <= a < nx and 0 <= b < ny and 0 <= c3 < nz:
-                    cid = (a * ny + b) * nz + c3
-                    for k in range(cell_start[cid], cell_start[cid + 1]):
-                        j = cell_items[k]
-                        if j > i and (particle[j, P_X] - xi).norm() - ri - particle_const[j, PC_R] < skin:
-                            if not bonded(i, j, csr, bond_ab, n_part, has_bonds):
-                                if slot < cap:
-                                    new_pair[slot, 0] = i
-                                    new_pair[slot, 1] = j
-                                    for row in ti.static(range(6)):
-                                        new_vec[slot, row] = vec3(0.0, 0.0, 0.0)
-                                    # shear history and this step's forces from the old list
-                                    for o in range(old_start[i], old_start[i + 1]):
-                                        if old_pair[o, 1] == j:
-                                            for row in ti.static(range(6)):
-                                                new_vec[slot, row] = old_vec[o, row]
-                                slot += 1
-            particle[i, P_XREF] = xi
+            neighbour_pairs(i, True, new_start[i], origin, h, grid_i, skin, has_bonds, particle, particle_const,
+                            csr, bond_ab, cell_start, cell_items, old_pair, old_vec, old_start, new_pair, new_vec)
+            particle[i, P_XREF] = particle[i, P_X]
         # 3. per-particle incidence of the contacts (offsets, then codes 2*c + side)
         ti.loop_config(serialize=True)
         for _ in range(1):
@@ -211,6 +179,45 @@ def make_build_contacts(hot):
                     count[p] += 1
     return build_contacts
 
+
+
+@ti.func
+def neighbour_pairs(i, write: ti.template(), slot, origin: vec3, h: f64, grid_i: ti.template(), skin: f64,
+                    has_bonds: ti.template(), particle: ti.template(), particle_const: ti.template(),
+                    csr: ti.template(), bond_ab: ti.template(), cell_start: ti.template(),
+                    cell_items: ti.template(), old_pair: ti.template(), old_vec: ti.template(),
+                    old_start: ti.template(), new_pair: ti.template(), new_vec: ti.template()) -> ti.i32:
+    """The candidate pairs (i, j > i) of particle i: gap below the skin, not bonded, j in
+    the 27 cells around i's, in cell then list order. Returns how many; with ``write``
+    also stores them from row ``slot`` on (rows past the capacity are only counted), each
+    with the shear history and forces of the same pair in the old list."""
+    nx, ny, nz = grid_i[0], grid_i[1], grid_i[2]
+    n_part = particle.shape[0]
+    xi = particle[i, P_X]
+    ri = particle_const[i, PC_R]
+    cc = cell_of(xi, origin, h, ti.Vector([nx, ny, nz]))
+    found = 0
+    for dx, dy, dz in ti.ndrange((-1, 2), (-1, 2), (-1, 2)):
+        a, b, c3 = cc[0] + dx, cc[1] + dy, cc[2] + dz
+        if 0 <= a < nx and 0 <= b < ny and 0 <= c3 < nz:
+            cid = (a * ny + b) * nz + c3
+            for k in range(cell_start[cid], cell_start[cid + 1]):
+                j = cell_items[k]
+                if j > i and (particle[j, P_X] - xi).norm() - ri - particle_const[j, PC_R] < skin:
+                    if not bonded(i, j, csr, bond_ab, n_part, has_bonds):
+                        if ti.static(write):
+                            row = slot + found
+                            if row < new_pair.shape[0]:
+                                new_pair[row, 0] = i
+                                new_pair[row, 1] = j
+                                for q in ti.static(range(6)):
+                                    new_vec[row, q] = vec3(0.0, 0.0, 0.0)
+                                for o in range(old_start[i], old_start[i + 1]):
+                                    if old_pair[o, 1] == j:
+                                        for q in ti.static(range(6)):
+                                            new_vec[row, q] = old_vec[o, q]
+                        found += 1
+    return found
 
 
 @ti.func
