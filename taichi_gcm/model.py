@@ -40,11 +40,16 @@ def vector_width(array) -> int:
     return int(shape[0]) if shape else 0
 
 
-def to_fields(nd: dict, names, owner) -> None:
+def to_fields(nd: dict, names, owner, soa: bool = False) -> None:
     """Move ``nd[name]`` for each of ``names`` from ``ti.ndarray`` into Taichi fields of the
     same shape, element type and contents (fields.py, "Storage"), all placed in one SNode
     tree that is destroyed when ``owner`` is garbage-collected. Names already in fields
-    are left as they are."""
+    are left as they are.
+
+    ``soa`` places the first index (particle, bond) innermost, one array per row, column
+    and vector component, so neighbouring GPU threads read neighbouring addresses; the
+    default keeps the ndarray's row-major order with vector components together (AoS),
+    which suits a CPU thread walking its rows."""
     names = [k for k in names if not is_field(nd[k])]
     if not names:
         return
@@ -53,11 +58,14 @@ def to_fields(nd: dict, names, owner) -> None:
     placed = {}
     for name in names:
         a, data = nd[name], host[name]
-        if vector_width(a):
-            f, shape = ti.Vector.field(vector_width(a), a.dtype), data.shape[:-1]
+        width = vector_width(a)
+        f, shape = (ti.Vector.field(width, a.dtype), data.shape[:-1]) if width else (ti.field(a.dtype), data.shape)
+        if soa:
+            for member in ([f.get_scalar_field(c) for c in range(width)] if width else [f]):
+                node = fb.dense(ti.axes(*range(1, len(shape))), shape[1:]) if len(shape) > 1 else fb
+                node.dense(ti.axes(0), shape[0]).place(member)
         else:
-            f, shape = ti.field(a.dtype), data.shape
-        fb.dense(ti.axes(*range(len(shape))), shape).place(f)
+            fb.dense(ti.axes(*range(len(shape))), shape).place(f)
         placed[name] = (f, data)
     tree = fb.finalize()
     for name, (f, data) in placed.items():

@@ -29,7 +29,8 @@ class Solver:
     gather, damping, centred differences) -> walls move."""
 
     def __init__(self, model: Model, state: State | None = None, sync_every: int = 200,
-                 serial: bool | None = None, parallel_walls: bool | None = None, storage: str | None = None):
+                 serial: bool | None = None, parallel_walls: bool | None = None, storage: str | None = None,
+                 field_layout: str | None = None):
         self.model = model
         self.state = state if state is not None else model.state()
         self.sync_every = int(sync_every)
@@ -50,6 +51,14 @@ class Solver:
             from .errors import InputError
             raise InputError(f"Solver: unknown storage {storage!r}; use one of {', '.join(K.STORAGES)}")
         self.storage = storage
+        # order of the fields' elements (model.to_fields): particle/bond index innermost off the CPU
+        if field_layout is None:
+            from .backend import current_arch
+            field_layout = "aos" if current_arch() in (None, "cpu") else "soa"
+        if field_layout not in ("aos", "soa"):
+            from .errors import InputError
+            raise InputError(f"Solver: unknown field_layout {field_layout!r}; use aos or soa")
+        self.field_layout = field_layout
         self.rebuilds = 0                    # neighbour-search rebuilds so far
         self.overruns = 0                    # rebuilds that came late (a particle moved > skin)
         if model.contacts or model.n_walls:
@@ -86,7 +95,7 @@ class Solver:
         m, st = self.model, self.state
         for owner, nd, names in ((m, m.nd, K.HOT_MODEL), (st, st.nd, K.HOT_STATE)):
             if self.storage == "fields":
-                to_fields(nd, names, owner)
+                to_fields(nd, names, owner, soa=self.field_layout == "soa")
             elif any(is_field(nd[k]) for k in names):
                 for k in names:
                     if is_field(nd[k]):

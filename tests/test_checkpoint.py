@@ -201,9 +201,9 @@ def test_every_piece_of_run_state_is_checkpointed_or_derived(tiny):
     sc = build_scene("triaxial", tiny.x, tiny.r, tiny.edges, tiny.geometry, parameter_set("GCM-A1"))
     sv = Solver(sc.model, sync_every=50)
     sv.step(50)
-    assert set(vars(sv)) == {"model", "state", "sync_every", "serial", "parallel_walls", "storage", "rebuilds",
-                             "overruns", "_reconstructed"}        # serial, parallel_walls, storage: derived
-                                                                  # (size, arch; same bits either storage)
+    assert set(vars(sv)) == {"model", "state", "sync_every", "serial", "parallel_walls", "storage",
+                             "field_layout", "rebuilds", "overruns", "_reconstructed"}
+    # serial, parallel_walls, storage, field_layout: derived (size, arch; same bits either way)
     assert set(vars(sv.state)) == {"nd", "step"}
     arrays, meta = C.solver_arrays(sv)
     assert {k.split("/", 1)[1] for k in arrays if k.startswith("state/")} == set(sv.state.nd)

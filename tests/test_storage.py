@@ -15,10 +15,10 @@ from taichi_gcm.solver import FIELDS_FROM, Solver
 RATE = 4e-7          # m per step: the tiny cylinder cracks within a few hundred steps
 
 
-def uniaxial(tiny, storage, layout="gcm5"):
+def uniaxial(tiny, storage, layout="gcm5", field_layout=None):
     scene = build_scene("uniaxial", tiny.x, tiny.r, tiny.edges, tiny.geometry, parameter_set("GCM-A1"),
                         SceneSettings(layout=layout))
-    sv = Solver(scene.model, sync_every=50, storage=storage)
+    sv = Solver(scene.model, sync_every=50, storage=storage, field_layout=field_layout)
     sv.state.set_wall_velocity([scene.top], [[0.0, 0.0, -RATE]])
     return scene, sv
 
@@ -41,15 +41,17 @@ def assert_same(a, b):
 
 @pytest.mark.parametrize("layout", ["gcm5", "pcm"])
 def test_fields_and_ndarrays_give_the_same_bits(tiny, layout):
+    """Also the GPU's element order (soa: particle / bond index innermost), run on the CPU."""
     runs = {}
-    for storage in ("ndarray", "fields"):
-        _, sv = uniaxial(tiny, storage, layout)
+    for storage, order in (("ndarray", None), ("fields", "aos"), ("fields", "soa")):
+        _, sv = uniaxial(tiny, storage, layout, order)
         sv.step(600)
         assert all(is_field(sv.state.nd[k]) == (storage == "fields") for k in K.HOT_STATE)
-        runs[storage] = snapshot(sv)
-    ref = runs["ndarray"]
+        runs[storage, order] = snapshot(sv)
+    ref = runs["ndarray", None]
     assert sum(ref["counts"]) > 0 and ref["rebuilds"] > 1     # the run reached cracks and rebuilds
-    assert_same(ref, runs["fields"])
+    assert_same(ref, runs["fields", "aos"])
+    assert_same(ref, runs["fields", "soa"])
 
 
 def test_checkpoint_of_a_fields_run_restores_bit_for_bit(tiny):
@@ -82,3 +84,6 @@ def test_storage_choice_and_memory_report(tiny):
     assert after["particle"] == m.n_particles * sv.state.nd["particle"].shape[1] * 3 * 8
     with pytest.raises(InputError, match="unknown storage 'gpu'"):
         Solver(m, storage="gpu")
+    with pytest.raises(InputError, match="unknown field_layout 'rows'"):
+        Solver(m, storage="fields", field_layout="rows")
+    assert sv.field_layout == "aos"                            # the CPU default
