@@ -56,8 +56,8 @@ def worker(cfg: dict) -> dict:
     t0 = time.perf_counter()
     scene = build_scene("uniaxial", d["x"], d["r"], edges, geometry, parameter_set("GCM-A1"),
                         SceneSettings(layout=cfg["layout"]))
-    storage = cfg.get("storage", "auto")
-    sv = Solver(scene.model, storage=None if storage == "auto" else storage)
+    storage, _, order = cfg.get("storage", "auto").partition("-")      # e.g. "fields-aos"
+    sv = Solver(scene.model, storage=None if storage == "auto" else storage, field_layout=order or None)
     sv.state.set_wall_velocity([scene.top], [[0.0, 0.0, -0.25e-8]])
     t_build = time.perf_counter() - t0
     t0 = time.perf_counter()
@@ -86,7 +86,8 @@ def worker(cfg: dict) -> dict:
                 rss_peak_MiB=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
                 taichi_MiB=(sum(m.memory_bytes().values()) + sum(sv.state.memory_bytes().values())) / 2 ** 20,
                 build_s=t_build, warmup_s=t_warm, process_s=time.perf_counter() - t_start,
-                rebuilds=sv.rebuilds - rebuilds0, load=(load0, load1), storage_used=sv.storage,
+                rebuilds=sv.rebuilds - rebuilds0, load=(load0, load1),
+                storage_used=sv.storage + (f"-{sv.field_layout}" if sv.storage == "fields" else ""),
                 top_force=float(sv.state.wall_forces()[scene.top]),
                 x_checksum=float(np.abs(x - d["x"]).sum()))
 
@@ -248,7 +249,9 @@ def scaling_exponent(rows: list[dict], layout: str, threads: int, key: str = "cp
     mine = [r for r in rows if key in r and r["code"] == "taichi-gcm" and r["layout"] == layout
             and r["precision"] == "f64" and r["threads"] == threads]
     if len({r.get("storage") for r in mine}) > 1:             # a storage comparison: the default's rows
-        mine = [r for r in mine if r.get("storage") == "fields"]
+        present = {r.get("storage") for r in mine}
+        default = next((s for s in ("fields-soa", "fields") if s in present), mine[0].get("storage"))
+        mine = [r for r in mine if r.get("storage") == default]
     pts = sorted((r["n_particles"], 1.0 / r[key]) for r in mine)
     if len({n for n, _ in pts}) < 2:
         return None
@@ -280,9 +283,10 @@ def main(argv=None) -> int:
     p.add_argument("--layouts", nargs="+", default=["pcm", "gcm5"])
     p.add_argument("--precisions", nargs="+", default=["f64", "f32"], choices=["f64", "f32"])
     p.add_argument("--threads", nargs="+", type=int, default=[1, 2])
-    p.add_argument("--storages", nargs="+", default=["auto"], choices=["auto", "ndarray", "fields"],
-                   help="where the hot arrays live (Solver(storage=...); auto: fields from "
-                        "solver.FIELDS_FROM bond points + particles on)")
+    p.add_argument("--storages", nargs="+", default=["auto"],
+                   choices=["auto", "ndarray", "fields", "fields-aos", "fields-soa"],
+                   help="where the hot arrays live (Solver(storage=..., field_layout=...); auto: fields "
+                        "from solver.FIELDS_FROM bond points + particles on, SoA order)")
     p.add_argument("--seconds", type=float, default=3.0, help="minimum timed wall time per measurement")
     p.add_argument("--repeats", type=int, default=1)
     p.add_argument("--full", action="store_true",

@@ -47,9 +47,9 @@ def to_fields(nd: dict, names, owner, soa: bool = False) -> None:
     are left as they are.
 
     ``soa`` places the first index (particle, bond) innermost, one array per row, column
-    and vector component, so neighbouring GPU threads read neighbouring addresses; the
-    default keeps the ndarray's row-major order with vector components together (AoS),
-    which suits a CPU thread walking its rows."""
+    and vector component, so neighbouring GPU threads read neighbouring addresses (and,
+    measured, the CPU step is faster too: docs/performance.md, optimisation 5); without it
+    the fields keep the ndarray's row-major order with vector components together (AoS)."""
     names = [k for k in names if not is_field(nd[k])]
     if not names:
         return

@@ -51,10 +51,10 @@ class Solver:
             from .errors import InputError
             raise InputError(f"Solver: unknown storage {storage!r}; use one of {', '.join(K.STORAGES)}")
         self.storage = storage
-        # order of the fields' elements (model.to_fields): particle/bond index innermost off the CPU
+        # order of the fields' elements (model.to_fields): particle/bond index innermost (SoA),
+        # for coalesced GPU access and, measured, x1.16-1.36 per step on the CPU too
         if field_layout is None:
-            from .backend import current_arch
-            field_layout = "aos" if current_arch() in (None, "cpu") else "soa"
+            field_layout = "soa"
         if field_layout not in ("aos", "soa"):
             from .errors import InputError
             raise InputError(f"Solver: unknown field_layout {field_layout!r}; use aos or soa")

@@ -86,4 +86,4 @@ def test_storage_choice_and_memory_report(tiny):
         Solver(m, storage="gpu")
     with pytest.raises(InputError, match="unknown field_layout 'rows'"):
         Solver(m, storage="fields", field_layout="rows")
-    assert sv.field_layout == "aos"                            # the CPU default
+    assert sv.field_layout == "soa"                            # the default
