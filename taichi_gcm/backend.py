@@ -7,8 +7,9 @@ by the Model/State objects of a scene: they are freed with the scene, and the ke
 which take them as arguments, compile once per process (and are kept in Taichi's
 offline cache across processes). A new small scene therefore neither recompiles nor
 adds an SNode tree, so many scenes can be built and dropped in one process. Large
-scenes move their hot arrays into fields (one SNode tree per Model/State, destroyed
-with it; fields.py "Storage"), which compiles the kernels for that scene.
+scenes move their hot arrays into fields (one SNode tree per Model/State, reused by the
+next scene of the same shapes; fields.py "Storage"), which compiles the kernels once
+per set of fields.
 """
 from __future__ import annotations
 

@@ -40,11 +40,18 @@ def vector_width(array) -> int:
     return int(shape[0]) if shape else 0
 
 
+# field sets no longer owned, by (names, shapes, element types, order): a new scene of the same
+# shapes takes one back, so the kernels compiled for those very fields serve it (a new set of
+# fields would compile them again, ~3.5 s per scene; the tests build many of the same shape)
+_FREE_FIELDS: dict = {}
+
+
 def to_fields(nd: dict, names, owner, soa: bool = False) -> None:
     """Move ``nd[name]`` for each of ``names`` from ``ti.ndarray`` into Taichi fields of the
     same shape, element type and contents (fields.py, "Storage"), all placed in one SNode
-    tree that is destroyed when ``owner`` is garbage-collected. Names already in fields
-    are left as they are.
+    tree. When ``owner`` is garbage-collected the set goes to a free list and the next
+    owner of the same shapes reuses it (same kernels, no recompilation). Names already in
+    fields are left as they are.
 
     ``soa`` places the first index (particle, bond) innermost, one array per row, column
     and vector component, so neighbouring GPU threads read neighbouring addresses (and,
@@ -54,10 +61,23 @@ def to_fields(nd: dict, names, owner, soa: bool = False) -> None:
     if not names:
         return
     host = {k: nd[k].to_numpy() for k in names}        # (no kernel may run while a builder is open)
-    fb = ti.FieldsBuilder()
-    placed = {}
+    from .backend import generation
+    key = (generation(), bool(soa), tuple((k, host[k].shape, host[k].dtype.str, vector_width(nd[k]))
+                                          for k in names))
+    free = _FREE_FIELDS.get(key)
+    fields = free.pop() if free else _place_fields({k: nd[k] for k in names}, host, soa)
     for name in names:
-        a, data = nd[name], host[name]
+        fields[name].from_numpy(host[name])
+        nd[name] = fields[name]
+    weakref.finalize(owner, _FREE_FIELDS.setdefault(key, []).append, fields).atexit = False
+
+
+def _place_fields(arrays: dict, host: dict, soa: bool) -> dict:
+    """New fields shaped like ``arrays`` (one SNode tree; kept for reuse, never destroyed)."""
+    fb = ti.FieldsBuilder()
+    fields = {}
+    for name, a in arrays.items():
+        data = host[name]
         width = vector_width(a)
         f, shape = (ti.Vector.field(width, a.dtype), data.shape[:-1]) if width else (ti.field(a.dtype), data.shape)
         if soa:
@@ -66,18 +86,9 @@ def to_fields(nd: dict, names, owner, soa: bool = False) -> None:
                 node.dense(ti.axes(0), shape[0]).place(member)
         else:
             fb.dense(ti.axes(*range(len(shape))), shape).place(f)
-        placed[name] = (f, data)
-    tree = fb.finalize()
-    for name, (f, data) in placed.items():
-        f.from_numpy(data)
-        nd[name] = f
-    from .backend import generation
-    born = generation()
-
-    def free(tree=tree, born=born):
-        if generation() == born:             # not after a re-init of Taichi (tree already gone)
-            tree.destroy()
-    weakref.finalize(owner, free).atexit = False
+        fields[name] = f
+    fb.finalize()
+    return fields
 
 
 @dataclass

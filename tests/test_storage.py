@@ -87,3 +87,22 @@ def test_storage_choice_and_memory_report(tiny):
     with pytest.raises(InputError, match="unknown field_layout 'rows'"):
         Solver(m, storage="fields", field_layout="rows")
     assert sv.field_layout == "soa"                            # the default
+
+
+def test_a_dropped_scenes_fields_serve_the_next_scene_of_the_same_shapes(tiny):
+    """No recompilation per scene: the fields of a garbage-collected scene go back to a free
+    list and the next scene of the same shapes runs on them, with its own data."""
+    import gc
+    _, first = uniaxial(tiny, "fields")
+    first.step(300)
+    expected = snapshot(first)
+    used = {k: first.state.nd[k] for k in K.HOT_STATE}
+    del first
+    gc.collect()
+    _, again = uniaxial(tiny, "fields")
+    again.step(300)
+    assert all(again.state.nd[k] is used[k] for k in K.HOT_STATE)     # the very same fields
+    assert_same(expected, snapshot(again))                           # refilled: the same run again
+    _, alongside = uniaxial(tiny, "fields")                          # both alive: a new set
+    alongside.step(1)
+    assert all(alongside.state.nd[k] is not used[k] for k in K.HOT_STATE)
