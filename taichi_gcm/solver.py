@@ -17,9 +17,10 @@ from .model import Model, State, is_field, to_fields, to_nd, vector_width
 CRACK_DTYPE = np.dtype([("bond", np.int32), ("point", np.int32), ("mode", np.int32), ("step", np.int32),
                         ("x", np.float64, 3), ("n", np.float64, 3), ("approx", np.bool_)])
 SERIAL_BELOW = 3000  # bond points + particles
-# hot arrays in Taichi fields from this much work on (bond points + particles): x1.3-1.4 per
-# step for ~3-5 s of compilation per scene (docs/performance.md, optimisation 4); the
-# tests' tiny scenes stay below it and share one compiled ndarray kernel
+# hot arrays in Taichi fields from this much work on (bond points + particles): x1.5-1.9 per
+# step (SoA order) for ~3-4 s of compilation per new set of field shapes in a process
+# (docs/performance.md, optimisations 4-5); the tests' tiny scenes stay below it and share
+# one compiled ndarray kernel
 FIELDS_FROM = 20_000
 MODE_NAMES = {K.POINT_TENSION: "tension", K.POINT_SHEAR: "shear"}
 
@@ -96,10 +97,10 @@ class Solver:
         for owner, nd, names in ((m, m.nd, K.HOT_MODEL), (st, st.nd, K.HOT_STATE)):
             if self.storage == "fields":
                 to_fields(nd, names, owner, soa=self.field_layout == "soa")
-            elif any(is_field(nd[k]) for k in names):
-                for k in names:
-                    if is_field(nd[k]):
-                        nd[k] = to_nd(nd[k].to_numpy(), nd[k].dtype, vector_width(nd[k]))
+                continue
+            for k in names:
+                if is_field(nd[k]):
+                    nd[k] = to_nd(nd[k].to_numpy(), nd[k].dtype, vector_width(nd[k]))
         return m.nd, st.nd
 
     def check(self) -> np.ndarray:
