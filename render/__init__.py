@@ -4,7 +4,7 @@ A separate layer on top of the engine: it only reads what a run wrote to its run
 directory (``result.json``, ``history.csv``, ``cracks.csv``, ``particles.npz``,
 ``snapshots/``) and the engine never imports it. Everything renders off-screen
 (pyvista with VTK's EGL window, matplotlib's Agg canvas). pyvista and matplotlib are
-imported inside the functions that need them, so ``import render`` is fast.
+imported inside the functions that need them, so ``import taichi_gcm.render`` is fast.
 
 Public API (see ``docs/render.md``):
 

@@ -1,4 +1,4 @@
-"""``python -m render RUN_DIR ...``: the same as ``taichi-gcm render RUN_DIR ...``,
+"""``python -m taichi_gcm.render RUN_DIR ...``: the same as ``taichi-gcm render RUN_DIR ...``,
 with bad input reported on one line and exit code 2."""
 
 import sys

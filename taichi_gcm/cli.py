@@ -172,7 +172,7 @@ def main(argv=None) -> int:
 
 def _render(argv) -> int:
     try:
-        from render.cli import main as render_main
+        from taichi_gcm.render.cli import main as render_main
     except ImportError as exc:                               # pragma: no cover
         print(f"taichi-gcm: error: the render layer is not installed ({exc})", file=sys.stderr)
         return EXIT_FAIL
@@ -237,7 +237,7 @@ def _table2(args) -> int:
     check_out_dir(args.out)
     table = run_campaign(settings, args.out, workers=args.workers, scheduler=args.scheduler)
     try:
-        from render import plot_envelope
+        from taichi_gcm.render import plot_envelope
         for name, row in table["sets"].items():
             pts = list(zip(row["peaks"]["sigma3_MPa"], row["peaks"]["sigma1_MPa"]))
             paper = PAPER_TABLE2.get(name)
@@ -261,7 +261,7 @@ def _study(args) -> int:
     s = _study_overrides(s, args)
     study = run_study(s, args.out)
     try:
-        from render.study_plot import plot_study
+        from taichi_gcm.render.study_plot import plot_study
         plot_study(study, Path(args.out) / "study.png")
     except ImportError:                                      # pragma: no cover
         pass
@@ -327,7 +327,7 @@ def _cube(args) -> int:
 
 def _crack_map(out: Path) -> None:
     try:
-        from render import render_crack_map
+        from taichi_gcm.render import render_crack_map
     except ImportError as exc:                               # pragma: no cover
         print(f"taichi-gcm: warning: no crack map, render layer unavailable ({exc})", file=sys.stderr)
         return

@@ -24,14 +24,20 @@ from __future__ import annotations
 import difflib
 import math
 import re
-import tomllib
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import InputError
+from .resources import package_dir
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:                                   # Python 3.10: the same parser from PyPI
+    import tomli as tomllib
 from .materials import Material
 
-SPECIMEN_DIR = Path(__file__).resolve().parents[1] / "specimens"
+SPECIMEN_DIR = package_dir("taichi_gcm.specimens")   # specimens/ in the repository
 
 # Named specimens -> file in SPECIMEN_DIR.
 NAMED_SPECIMENS = {

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from .campaign import PAPER_TABLE2
+from .resources import package_dir
 from .labrun import RunRequest, run_request
 from .runio import atomic_write, write_json
 
@@ -177,14 +178,14 @@ def format_markdown(study: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-STUDY_FILE = Path(__file__).resolve().parent.parent / "docs" / "study.json"
+STUDY_FILE = package_dir("taichi_gcm.data") / "study.json"
 COARSE_STUDY_FILE = STUDY_FILE.with_name("study-coarse.json")
 DEFAULT_RATES = {"brazilian": 0.75e-9}
 
 
 def study_error_bound(test: str, layout: str, alpha: float, rate: float, assembly: str | None,
                       study_file: Path | None = None) -> dict:
-    """What the committed study (docs/study.json) found for a run's settings: the row with
+    """What the committed study (taichi_gcm/data/study.json) found for a run's settings: the row with
     the same layout, damping and rate multiple, its errors against the reference, and on
     which specimen the study was made. A setting the study did not cover says so."""
     if study_file is None and assembly in ("coarse", "brazilian-coarse") and COARSE_STUDY_FILE.is_file():

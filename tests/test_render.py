@@ -145,7 +145,7 @@ def read_png(path) -> np.ndarray:
 
 def count_color(img: np.ndarray, rgb) -> int:
     """Pixels within render.style.COLOR_TOLERANCE of ``rgb`` in every channel."""
-    from render.style import COLOR_TOLERANCE
+    from taichi_gcm.render.style import COLOR_TOLERANCE
 
     return int(np.count_nonzero(np.abs(img.astype(int) - np.array(rgb)).max(axis=2) <= COLOR_TOLERANCE))
 
@@ -169,7 +169,7 @@ def test_import_render_does_not_load_pyvista_or_matplotlib():
     import subprocess
     import sys
 
-    code = ("import sys, render; heavy = [m for m in ('pyvista', 'vtk', 'vtkmodules', 'matplotlib') "
+    code = ("import sys, taichi_gcm.render; heavy = [m for m in ('pyvista', 'vtk', 'vtkmodules', 'matplotlib') "
             "if m in sys.modules]; print(','.join(heavy))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                          cwd=Path(__file__).resolve().parents[1])
@@ -177,7 +177,7 @@ def test_import_render_does_not_load_pyvista_or_matplotlib():
 
 
 def test_disc_polygons_lie_on_their_planes_at_the_bond_radius():
-    from render.meshes import disc_polygons
+    from taichi_gcm.render.meshes import disc_polygons
 
     rng = np.random.default_rng(0)
     n, sides = 1000, 10
@@ -198,7 +198,7 @@ def test_disc_polygons_lie_on_their_planes_at_the_bond_radius():
 # ----------------------------------------------------------------------- crack maps
 
 def test_fractured_map_has_size_is_not_blank_and_differs_from_intact(runs, tmp_path):
-    from render import SHEAR_RGB, TENSION_RGB, render_crack_map
+    from taichi_gcm.render import SHEAR_RGB, TENSION_RGB, render_crack_map
 
     size = (640, 480)
     fractured = render_crack_map(runs["fractured"], tmp_path / "f.png", size=size)
@@ -215,7 +215,7 @@ def test_fractured_map_has_size_is_not_blank_and_differs_from_intact(runs, tmp_p
 
 @pytest.mark.parametrize("only, other", [("tension", "shear"), ("shear", "tension")])
 def test_pixel_colours_match_crack_modes(runs, tmp_path, only, other):
-    from render import SHEAR_RGB, TENSION_RGB, render_crack_map
+    from taichi_gcm.render import SHEAR_RGB, TENSION_RGB, render_crack_map
 
     assert TENSION_RGB[0] > 150 > TENSION_RGB[2] and SHEAR_RGB[2] > 150 > SHEAR_RGB[0]  # red / blue
     expected = {"tension": TENSION_RGB, "shear": SHEAR_RGB}
@@ -226,7 +226,7 @@ def test_pixel_colours_match_crack_modes(runs, tmp_path, only, other):
 
 
 def test_cut_view_shows_interior_cracks_hidden_in_the_front_view(tmp_path):
-    from render import SHEAR_RGB, TENSION_RGB, render_crack_map
+    from taichi_gcm.render import SHEAR_RGB, TENSION_RGB, render_crack_map
 
     rng = np.random.default_rng(7)
     # a dense sheet of shear cracks near the front face (y < 0) hides the core from the front
@@ -243,7 +243,7 @@ def test_cut_view_shows_interior_cracks_hidden_in_the_front_view(tmp_path):
 
 
 def test_render_crack_views_writes_the_five_views(runs, tmp_path):
-    from render import VIEWS, render_crack_views
+    from taichi_gcm.render import VIEWS, render_crack_views
 
     paths = render_crack_views(runs["fractured"], tmp_path, size=(320, 240))
     assert [p.name for p in paths] == [f"crack_{v}.png" for v in VIEWS]
@@ -255,7 +255,7 @@ def test_render_crack_views_writes_the_five_views(runs, tmp_path):
 
 
 def test_brazilian_disc_renders_in_each_view(runs, tmp_path):
-    from render import TENSION_RGB, render_crack_views
+    from taichi_gcm.render import TENSION_RGB, render_crack_views
 
     paths = render_crack_views(runs["brazilian"], tmp_path, views=["front", "side"], size=(320, 320))
     front, side = (read_png(p) for p in paths)
@@ -269,7 +269,7 @@ def test_brazilian_disc_renders_in_each_view(runs, tmp_path):
 
 
 def test_fifty_thousand_cracks_render_in_under_ten_seconds(tmp_path):
-    from render import render_crack_map
+    from taichi_gcm.render import render_crack_map
 
     run = make_run(tmp_path / "big", tension=35000, shear=15000, n_particles=60, seed=9)
     start = time.perf_counter()
@@ -282,7 +282,7 @@ def test_fifty_thousand_cracks_render_in_under_ten_seconds(tmp_path):
 # ----------------------------------------------------------------------------- plots
 
 def test_plot_run_writes_the_applicable_plots(runs, tmp_path):
-    from render import plot_run
+    from taichi_gcm.render import plot_run
 
     compression = plot_run(runs["fractured"], tmp_path / "u")
     brazilian = plot_run(runs["brazilian"], tmp_path / "b")
@@ -293,7 +293,7 @@ def test_plot_run_writes_the_applicable_plots(runs, tmp_path):
 
 
 def test_mohr_coulomb_forms_and_fit():
-    from render.plots import fit_mohr_coulomb, friction_cohesion, mohr_coulomb
+    from taichi_gcm.render.plots import fit_mohr_coulomb, friction_cohesion, mohr_coulomb
 
     q, n = mohr_coulomb({"phi": 30.0, "c": 10.0})
     assert n == pytest.approx(3.0) and q == pytest.approx(20.0 * np.sqrt(3.0))
@@ -304,7 +304,7 @@ def test_mohr_coulomb_forms_and_fit():
 
 
 def test_plot_envelope_with_reference_lines(tmp_path, runs):
-    from render import envelope_points, plot_envelope
+    from taichi_gcm.render import envelope_points, plot_envelope
 
     pts = envelope_points([runs["fractured"], runs["tension"], runs["brazilian"]])
     assert pts.shape == (2, 2)  # the Brazilian run has no place on the envelope
@@ -318,7 +318,7 @@ def test_plot_envelope_with_reference_lines(tmp_path, runs):
 def test_gif_has_the_requested_frames_and_cracks_grow(runs, tmp_path):
     import imageio.v3 as iio
 
-    from render import TENSION_RGB, animate_cracks
+    from taichi_gcm.render import TENSION_RGB, animate_cracks
 
     out = animate_cracks(runs["fractured"], tmp_path / "growth.gif", frames=6, size=(400, 200))
     frames = np.asarray(iio.imread(out, index=None))[..., :3]
@@ -329,8 +329,8 @@ def test_gif_has_the_requested_frames_and_cracks_grow(runs, tmp_path):
 
 
 def test_mp4_without_imageio_ffmpeg_is_a_clear_error(runs, tmp_path):
-    from render import RenderDependencyError, animate_cracks
-    from render.animate import mp4_available
+    from taichi_gcm.render import RenderDependencyError, animate_cracks
+    from taichi_gcm.render.animate import mp4_available
 
     if mp4_available():
         pytest.skip("imageio-ffmpeg is installed")
@@ -341,7 +341,7 @@ def test_mp4_without_imageio_ffmpeg_is_a_clear_error(runs, tmp_path):
 # ------------------------------------------------------------------------------- VTK
 
 def test_particle_damage_is_the_cracked_fraction_of_bond_points():
-    from render.vtk_out import particle_damage
+    from taichi_gcm.render.vtk_out import particle_damage
 
     bonds = np.array([[0, 1], [1, 2]])
     point_state = np.array([[1, 0, 0, 0], [2, 2, 1, 0]], dtype=np.int8)
@@ -351,8 +351,8 @@ def test_particle_damage_is_the_cracked_fraction_of_bond_points():
 def test_vtk_files_load_back_with_arrays_and_counts(runs, tmp_path):
     import pyvista as pv
 
-    from render import write_vtk
-    from render.run_io import load_particles, load_snapshot
+    from taichi_gcm.render import write_vtk
+    from taichi_gcm.render.run_io import load_particles, load_snapshot
 
     pvd = write_vtk(runs["fractured"], tmp_path / "vtk")
     final = load_particles(runs["fractured"])
@@ -385,7 +385,7 @@ def test_vtk_files_load_back_with_arrays_and_counts(runs, tmp_path):
 def test_pvd_lists_every_snapshot_and_the_final_state(tmp_path):
     import pyvista as pv
 
-    from render import write_vtk
+    from taichi_gcm.render import write_vtk
 
     run = make_run(tmp_path / "run", tension=50, shear=20, snapshots=(500, 2500, 5000), n_particles=80)
     pvd = write_vtk(run)
@@ -405,7 +405,7 @@ def test_pvd_lists_every_snapshot_and_the_final_state(tmp_path):
 # ---------------------------------------------------------------------- bad input / CLI
 
 def test_missing_run_dir_and_files_name_the_path(tmp_path, runs):
-    from render import RunDirNotFoundError, RunFileNotFoundError, render_crack_map, write_vtk
+    from taichi_gcm.render import RunDirNotFoundError, RunFileNotFoundError, render_crack_map, write_vtk
 
     with pytest.raises(RunDirNotFoundError, match="nowhere") as info:
         render_crack_map(tmp_path / "nowhere", tmp_path / "x.png")
@@ -430,7 +430,7 @@ def test_missing_run_dir_and_files_name_the_path(tmp_path, runs):
     ("cracks.csv", CRACK_HEADER + "\n0,0,tension,5,0,0,0.05,0,0,0,1e-3\n", "zero normal"),
 ])
 def test_garbled_files_raise_value_errors_naming_the_file(tmp_path, name, content, pattern):
-    from render import RunFileError, render_crack_map
+    from taichi_gcm.render import RunFileError, render_crack_map
 
     run = make_run(tmp_path / "run", tension=5)
     (run / name).write_text(content)
@@ -440,7 +440,7 @@ def test_garbled_files_raise_value_errors_naming_the_file(tmp_path, name, conten
 
 
 def test_garbled_history_and_particles_name_the_file(tmp_path):
-    from render import RunFileError, plot_run, write_vtk
+    from taichi_gcm.render import RunFileError, plot_run, write_vtk
 
     run = make_run(tmp_path / "run", tension=5)
     (run / "history.csv").write_text(HISTORY_HEADER + "\n1,2,3\n")
@@ -455,7 +455,7 @@ def test_garbled_history_and_particles_name_the_file(tmp_path):
 
 
 def test_bad_arguments_raise_render_argument_error(runs, tmp_path):
-    from render import RenderArgumentError, animate_cracks, render_crack_map, render_crack_views
+    from taichi_gcm.render import RenderArgumentError, animate_cracks, render_crack_map, render_crack_views
 
     with pytest.raises(RenderArgumentError, match="unknown view"):
         render_crack_map(runs["fractured"], tmp_path / "x.png", view="bottom")
@@ -468,7 +468,7 @@ def test_bad_arguments_raise_render_argument_error(runs, tmp_path):
 
 
 def test_cli_default_writes_all_views_and_plots(runs, tmp_path, capsys):
-    from render.cli import main
+    from taichi_gcm.render.cli import main
 
     assert main([str(runs["brazilian"]), "--out", str(tmp_path), "--size", "200x150"]) == 0
     names = sorted(p.name for p in tmp_path.iterdir())
@@ -479,7 +479,7 @@ def test_cli_default_writes_all_views_and_plots(runs, tmp_path, capsys):
 
 
 def test_cli_selected_outputs(runs, tmp_path):
-    from render.cli import main
+    from taichi_gcm.render.cli import main
 
     assert main([str(runs["fractured"]), "--views", "front,cut", "--size", "160x120", "--vtk",
                  "--animate", "--frames", "3", "--out", str(tmp_path)]) == 0
@@ -493,8 +493,8 @@ def test_cli_bad_input_raises_errors_for_exit_code_2(tmp_path, runs):
     import subprocess
     import sys
 
-    from render import RenderArgumentError, RunDirNotFoundError
-    from render.cli import main
+    from taichi_gcm.render import RenderArgumentError, RunDirNotFoundError
+    from taichi_gcm.render.cli import main
 
     with pytest.raises(RunDirNotFoundError):
         main([str(tmp_path / "missing")])
@@ -502,13 +502,13 @@ def test_cli_bad_input_raises_errors_for_exit_code_2(tmp_path, runs):
         main([str(runs["fractured"]), "--size", "big"])
     with pytest.raises(RenderArgumentError, match="--views"):
         main([str(runs["fractured"]), "--views", "front,underneath"])
-    proc = subprocess.run([sys.executable, "-m", "render", str(tmp_path / "missing")], capture_output=True,
+    proc = subprocess.run([sys.executable, "-m", "taichi_gcm.render", str(tmp_path / "missing")], capture_output=True,
                           text=True, cwd=Path(__file__).resolve().parents[1])
     assert proc.returncode == 2 and "run directory not found" in proc.stderr
 
 
 def test_crack_discs_have_their_points_share_of_the_bond_area(tmp_path):
-    from render.run_io import load_cracks
+    from taichi_gcm.render.run_io import load_cracks
     run = make_run(tmp_path / "run", tension=20, rb=1e-3)
     cracks = load_cracks(run)
     assert np.allclose(cracks.rb, 1e-3 * np.sqrt(P), rtol=1e-5)
@@ -517,9 +517,9 @@ def test_crack_discs_have_their_points_share_of_the_bond_area(tmp_path):
 
 
 def test_crack_map_until_the_peak_draws_only_the_cracks_formed_by_then(runs, tmp_path):
-    from render import TENSION_RGB, render_crack_map
-    from render.errors import RenderArgumentError
-    from render.run_io import load_cracks, load_history, peak_step
+    from taichi_gcm.render import TENSION_RGB, render_crack_map
+    from taichi_gcm.render.errors import RenderArgumentError
+    from taichi_gcm.render.run_io import load_cracks, load_history, peak_step
 
     run = runs["fractured"]
     hist = load_history(run)
@@ -540,6 +540,6 @@ def test_crack_map_until_the_peak_draws_only_the_cracks_formed_by_then(runs, tmp
 
 
 def test_cli_until_writes_peak_views(runs, tmp_path, capsys):
-    from render.cli import main
+    from taichi_gcm.render.cli import main
     assert main([str(runs["fractured"]), "--views", "iso,cut", "--until", "peak", "--out", str(tmp_path)]) == 0
     assert (tmp_path / "crack_iso_peak.png").is_file() and (tmp_path / "crack_cut_peak.png").is_file()

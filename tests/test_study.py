@@ -37,7 +37,7 @@ def test_tiny_study_runs_end_to_end(tmp_path, assembly_cache):
     saved = json.loads((tmp_path / "study.json").read_text())
     assert len(saved["rows"]) == len(study["rows"])
     assert "Error against run time" in (tmp_path / "study.md").read_text()
-    from render.study_plot import plot_study
+    from taichi_gcm.render.study_plot import plot_study
     assert plot_study(study, tmp_path / "study.png").stat().st_size > 1000
     again = run_study(s, tmp_path, log=lambda *_: None)              # restarted: every run reused
     assert [r.get("qu_MPa") for r in again["rows"]] == [r.get("qu_MPa") for r in study["rows"]]
