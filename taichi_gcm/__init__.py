@@ -6,7 +6,7 @@ Importing the package does not initialise Taichi; see ``taichi_gcm.backend.init`
 from .errors import BlowUpError, CapacityError, GcmError, InputError
 from .materials import PARAMETER_SETS, Material, parameter_set
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"   # the one place; pyproject.toml reads it
 
 __all__ = ["BlowUpError", "CapacityError", "GcmError", "InputError", "Material", "PARAMETER_SETS",
            "parameter_set", "__version__"]

@@ -1,7 +1,7 @@
 """The ``taichi-gcm`` command (argparse lives here only; the library does the work).
 
     taichi-gcm run uniaxial|triaxial|brazilian [--assembly NAME|FILE] [--params GCM-A1] ...
-                   [--checkpoint-every N]
+                   [--checkpoint-every N] [--snapshot-every N]
     taichi-gcm table2 [--sets GCM-A1,...] [--out DIR] [--workers N] [--scheduler ADDRESS]
     taichi-gcm resume RUN_DIR                (continue from the newest intact checkpoint)
     taichi-gcm cube [--n-side 6] [--steps 2000] [--out DIR]
@@ -18,6 +18,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from . import __version__
 from .errors import GcmError, InputError
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
@@ -57,6 +58,7 @@ def _non_negative(text):
 
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="taichi-gcm", description="Bonded-particle rock fracture with the 3D-GCM contact model")
+    p.add_argument("--version", action="version", version=f"taichi-gcm {__version__}")
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
     run = sub.add_parser("run", help="run a laboratory test and write a run directory")
     run.add_argument("test", choices=("uniaxial", "triaxial", "brazilian"))
@@ -84,6 +86,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--checkpoint-every", type=_positive(int, "--checkpoint-every"), default=None,
                      help="write the whole state every N steps (a multiple of --record-every) to "
                      "OUT/checkpoints, keeping the last two; continue with 'taichi-gcm resume OUT'")
+    run.add_argument("--snapshot-every", type=_positive(int, "--snapshot-every"), default=None,
+                     help="save the particle state every N loading steps (a multiple of --record-every) to "
+                     "OUT/snapshots, for the ParaView series of 'taichi-gcm render OUT --vtk' (default off)")
     res = sub.add_parser("resume", help="continue a run from its newest intact checkpoint")
     res.add_argument("run_dir", help="run directory of a run started with --checkpoint-every")
     res.add_argument("--threads", type=_positive(int, "--threads"), default=None)
@@ -180,7 +185,8 @@ def _render(argv) -> int:
 
 
 def _run(args) -> int:
-    from .labrun import RunRequest, check_out_dir, check_request, run_request
+    from .api import default_run_dir, run_in_dir
+    from .labrun import RunRequest
     if args.assembly and args.specimen:
         raise InputError("give either --assembly or --specimen, not both")
     request = RunRequest(test=args.test, params=args.params, assembly=args.assembly or args.specimen,
@@ -188,12 +194,10 @@ def _run(args) -> int:
                          alpha=args.alpha, stop_fraction=args.stop_fraction, max_strain=args.max_strain,
                          max_steps=args.max_steps, record_every=args.record_every,
                          allow_fast_rate=args.allow_fast_rate)
-    out = Path(args.out) if args.out else Path("runs") / f"{args.test}-{args.params}"
-    check_request(request, args.checkpoint_every)           # every input, before Taichi or genesis
-    check_out_dir(out)
-    from .backend import init
-    init(arch=args.arch, threads=args.threads)
-    result = run_request(request, out, progress=not args.no_progress, checkpoint_every=args.checkpoint_every)
+    out = Path(args.out) if args.out else default_run_dir(args.test, args.params)
+    # one implementation with taichi_gcm.run_test: every input checked before Taichi or genesis
+    result = run_in_dir(request, out, arch=args.arch, threads=args.threads, progress=not args.no_progress,
+                        checkpoint_every=args.checkpoint_every, snapshot_every=args.snapshot_every)
     return _report(args, out, result, f"{args.test} {request.params}")
 
 
@@ -326,13 +330,11 @@ def _cube(args) -> int:
 
 
 def _crack_map(out: Path) -> None:
+    from .api import write_crack_maps
     try:
-        from taichi_gcm.render import render_crack_map
+        write_crack_maps(out)                # crack_map.png, crack_map_peak.png (where it failed)
     except ImportError as exc:                               # pragma: no cover
         print(f"taichi-gcm: warning: no crack map, render layer unavailable ({exc})", file=sys.stderr)
-        return
-    render_crack_map(out, out / "crack_map.png")
-    render_crack_map(out, out / "crack_map_peak.png", until="peak")     # where it failed
 
 
 if __name__ == "__main__":                                   # pragma: no cover
