@@ -148,6 +148,17 @@ def check_request(req: RunRequest, checkpoint_every: int | None = None) -> Check
     return CheckedRequest(req, material, load, str(assembly_name), geometry)
 
 
+def check_snapshot_every(req: RunRequest, snapshot_every: int | None) -> None:
+    """Snapshots are taken where the solver synchronises: every N loading steps, N a
+    multiple of ``record_every`` (None or 0: no snapshots)."""
+    if snapshot_every is None or snapshot_every == 0:
+        return
+    _count("--snapshot-every", snapshot_every)
+    if snapshot_every % req.record_every:
+        raise InputError(f"--snapshot-every {snapshot_every} must be a multiple of --record-every "
+                         f"{req.record_every}: snapshots are taken where the solver synchronises")
+
+
 def assembly_geometry(name) -> dict | None:
     """The specimen geometry of a named specimen or specimen file (validated, no genesis);
     None for an assembly .npz (checked when it is read)."""
@@ -170,14 +181,17 @@ def check_out_dir(out_dir) -> Path:
     return out
 
 
-def run_request(req: RunRequest, out_dir, progress: bool = False, checkpoint_every: int | None = None) -> dict:
+def run_request(req: RunRequest, out_dir, progress: bool = False, checkpoint_every: int | None = None,
+                snapshot_every: int | None = None) -> dict:
     """Validate, make (or load) the assembly, build the scene and run the protocol;
-    ``checkpoint_every`` steps, write a checkpoint into ``out_dir/checkpoints``."""
+    ``checkpoint_every`` steps, write a checkpoint into ``out_dir/checkpoints``;
+    ``snapshot_every`` loading steps, the particle state into ``out_dir/snapshots``."""
     checked = check_request(req, checkpoint_every)
+    check_snapshot_every(req, snapshot_every)
     if out_dir is not None:
         check_out_dir(out_dir)
-    elif checkpoint_every:
-        raise InputError("checkpoints need a run directory (--out)")
+    elif checkpoint_every or snapshot_every:
+        raise InputError("checkpoints and snapshots need a run directory (--out)")
     assembly = load_assembly(checked.assembly_name)
     checked.load.validate(req.test, assembly.geometry)
     scene_settings = SceneSettings(layout=req.layout, alpha=req.alpha)
@@ -189,10 +203,11 @@ def run_request(req: RunRequest, out_dir, progress: bool = False, checkpoint_eve
         from .checkpoint import CKPT_DIR, Checkpointer
         recipe = dict(test=req.test, request=asdict(req), material=asdict(checked.material),
                       scene=asdict(scene_settings), load=asdict(checked.load), label=label,
-                      geometry=assembly.geometry)
+                      geometry=assembly.geometry, snapshot_every=snapshot_every or 0)
         checkpointer = Checkpointer(Path(out_dir) / CKPT_DIR, checkpoint_every, recipe,
                                     dict(x=assembly.x, r=assembly.r, edges=assembly.edges))
-    return run_lab_test(scene, checked.load, out_dir, label=label, progress=progress, checkpointer=checkpointer)
+    return run_lab_test(scene, checked.load, out_dir, label=label, progress=progress, checkpointer=checkpointer,
+                        snapshot_every=snapshot_every or 0)
 
 
 def check_resume_dir(run_dir) -> Path:
@@ -240,4 +255,4 @@ def resume_run(run_dir, progress: bool = False, say=None) -> dict:
         fh.write(f"resumed from {ckpt.path.name} (step {ckpt.step})"
                  + "".join(f"; skipped {why}" for why in skipped) + "\n")
     return run_lab_test(scene, load, run_dir, label=r["label"], progress=progress, checkpointer=checkpointer,
-                        resume=ckpt)
+                        resume=ckpt, snapshot_every=int(r.get("snapshot_every", 0)))

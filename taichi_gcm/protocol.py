@@ -27,7 +27,7 @@ import numpy as np
 from . import kernels as K
 from .errors import GcmError, InputError
 from .measure import brazilian_strength, elastic_constants, radial_strain
-from .runio import HistoryWriter, write_cracks, write_json, write_particles
+from .runio import HistoryWriter, SnapshotWriter, clear_snapshots, write_cracks, write_json, write_particles
 from .scenes.labtest import LabScene
 from .solver import Solver
 
@@ -137,11 +137,15 @@ def run_lab_test(scene: LabScene, load: LoadSettings = LoadSettings(), out_dir=N
     ``checkpointer`` (taichi_gcm.checkpoint.Checkpointer) writes the whole state every
     ``checkpointer.every`` steps (and when interrupted); ``resume`` (a Checkpoint of this
     scene) continues from it, bit for bit as if the run had never stopped.
+    ``snapshot_every`` N > 0 saves the particle state every N loading steps (and at the
+    start of loading) to ``out_dir/snapshots/step_XXXXXXXX.npz`` (runio.SnapshotWriter).
     """
     load.validate(scene.test, scene.geometry)
     out = Path(out_dir) if out_dir is not None else None
     if checkpointer is not None and out is None:
         raise InputError("checkpoints need a run directory (out_dir)")
+    if snapshot_every and out is None:
+        raise InputError("snapshots need a run directory (out_dir)")
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
         for stale in ("result.json", "INTERRUPTED.txt", "FAILED.txt"):
@@ -149,12 +153,15 @@ def run_lab_test(scene: LabScene, load: LoadSettings = LoadSettings(), out_dir=N
         if resume is None:
             from .checkpoint import CKPT_DIR, clear
             clear(out / CKPT_DIR)                   # an earlier run's checkpoints would mislead a resume
+            clear_snapshots(out)
     solver = Solver(scene.model, sync_every=load.record_every)
     history = HistoryWriter(out / "history.csv" if out is not None else None)
     bar = Progress(progress, scene.test)
     t0 = time.time()
     stop = {"signal": None}
     driver = _Driver(scene, solver, load, history, bar, stop, checkpointer, t0)
+    if snapshot_every:
+        driver.snapshots = SnapshotWriter(out, snapshot_every, scene.model.host["wall_kind"])
     if resume is not None:
         try:
             driver.restore(resume)
@@ -223,6 +230,7 @@ class _Driver:
     def __init__(self, scene, solver, load, history, bar, stop, checkpointer=None, t0=None):
         self.sc, self.sv, self.ld, self.hist, self.bar, self.stop = scene, solver, load, history, bar, stop
         self.ckpt = checkpointer
+        self.snapshots = None                    # runio.SnapshotWriter, or none taken
         self.t0 = time.time() if t0 is None else t0
         self.elapsed_before = 0.0                # wall time of the segments before a resume [s]
         g = scene.geometry
@@ -275,6 +283,11 @@ class _Driver:
             setattr(self, k, ckpt.arrays[key].copy() if key in ckpt.arrays else None)
         self.hist.add_rows(ckpt.meta["history"])
         self.elapsed_before = float(ckpt.meta.get("elapsed_s", 0.0))
+
+    def snapshot(self):
+        """Save the particle state if a snapshot is due (right after a record)."""
+        if self.snapshots is not None and self.snapshots.due(self.load_steps):
+            self.snapshots.write(self.sv)
 
     # -- measurement -----------------------------------------------------------
     def _gap(self):
@@ -390,6 +403,7 @@ class _Driver:
         if self.ref_panels is None:
             self.ref_panels = st.wall_positions()[sc.membrane]
         self.record()
+        self.snapshot()
         self.phase = "loading"
 
     def load(self):
@@ -399,6 +413,7 @@ class _Driver:
             self.sv.step(ld.record_every)
             self.load_steps += ld.record_every
             strain, stress, cracks = self.record()
+            self.snapshot()
             self.peak = max(self.peak, stress)
             ten, she = self.sv.crack_counts()
             self.bar.show(f"step {st.step}  strain {strain * 100:.3f}%  stress {stress / 1e6:.1f} MPa  "

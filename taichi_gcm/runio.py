@@ -112,17 +112,54 @@ def write_cracks(path: Path, cracks: np.ndarray, bond_radius: np.ndarray) -> Non
     atomic_write(path, ("\n".join(lines) + "\n").encode())
 
 
-def write_particles(path: Path, solver, wall_kind: np.ndarray) -> None:
-    """``particles.npz``: the final state for rendering and ParaView output."""
+def _state_arrays(solver, wall_kind: np.ndarray) -> dict:
+    """The particle, bond-point and wall state of particles.npz and of a snapshot."""
     m, st = solver.model, solver.state
     data = st.numpy("particle")
     pint = st.numpy("point_int")[: m.n_bonds, :, K.PI_STATE].astype(np.int8)
     walls = st.numpy("wall")[: m.n_walls]
-    arrays = dict(x_initial=m.host["x0"], x=data[:, K.P_X], r=m.host["r"], v=data[:, K.P_V],
-                  w=data[:, K.P_W], bonds=m.host["bonds"], point_state=pint,
-                  wall_point=walls[:, K.W_X], wall_normal=m.host["wall_n"][: m.n_walls],
-                  wall_kind=wall_kind)
+    return dict(x=data[:, K.P_X], r=m.host["r"], v=data[:, K.P_V], w=data[:, K.P_W], point_state=pint,
+                wall_point=walls[:, K.W_X], wall_normal=m.host["wall_n"][: m.n_walls], wall_kind=wall_kind)
+
+
+def _write_npz(path: Path, arrays: dict) -> None:
     import io
     buf = io.BytesIO()
     np.savez_compressed(buf, **arrays)
     atomic_write(path, buf.getvalue())
+
+
+def write_particles(path: Path, solver, wall_kind: np.ndarray) -> None:
+    """``particles.npz``: the final state for rendering and ParaView output."""
+    m = solver.model
+    _write_npz(path, dict(x_initial=m.host["x0"], bonds=m.host["bonds"], **_state_arrays(solver, wall_kind)))
+
+
+SNAPSHOT_DIR = "snapshots"
+
+
+class SnapshotWriter:
+    """``snapshots/step_XXXXXXXX.npz`` every ``every`` loading steps (from the start of
+    loading): particles.npz without x_initial and bonds (x, r, v, w (N, 3|-), point_state
+    (M, P) int8, wall_point, wall_normal (W, 3), wall_kind (W,)), named by the solver
+    step, compressed; read by render/run_io.load_snapshot."""
+
+    def __init__(self, run_dir: Path, every: int, wall_kind: np.ndarray):
+        self.dir, self.every, self.wall_kind = Path(run_dir) / SNAPSHOT_DIR, int(every), wall_kind
+
+    def due(self, load_steps: int) -> bool:
+        return self.every > 0 and load_steps % self.every == 0
+
+    def write(self, solver) -> Path:
+        self.dir.mkdir(parents=True, exist_ok=True)
+        path = self.dir / f"step_{solver.state.step:08d}.npz"
+        _write_npz(path, _state_arrays(solver, self.wall_kind))
+        return path
+
+
+def clear_snapshots(run_dir: Path) -> None:
+    """Remove an earlier run's snapshots (a series mixing two runs would mislead)."""
+    snap_dir = Path(run_dir) / SNAPSHOT_DIR
+    if snap_dir.is_dir():
+        for path in snap_dir.glob("step_*.npz"):
+            path.unlink()
