@@ -1,0 +1,148 @@
+"""Same bits across the engine redesign of issue 14 (laws, schema, Features, State/Model).
+
+The reference digests below were computed on commit 015581c (the tree of issue 14's
+evidence, 942101f, plus packaging only), BEFORE the redesign, by running this module
+against a worktree of that commit (``PYTHONPATH=<worktree> python -m pytest
+tests/test_same_bits.py -s`` with the ``digests`` fixture printing its dict); they are
+stored, not recomputed. A
+refactoring of the engine must leave every one of them unchanged: the SHA-256 of the
+assembly genesis makes, of history.csv and cracks.csv, the key result numbers at full
+``repr`` and the state arrays of a checkpoint. Runs: a cracking uniaxial test (gcm5),
+the same with the one-point layout, a cracking Brazilian test, a triaxial test with the
+servo-driven membrane (10 MPa), and a checkpoint/resume round trip (which must give the
+uniaxial run's digest).
+"""
+import hashlib
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from taichi_gcm import checkpoint as C
+from taichi_gcm.cli import main
+
+FAST = ["--allow-fast-rate", "--no-render", "--no-progress", "--record-every", "100"]
+RUNS = {
+    "uniaxial": ["uniaxial", "--assembly", "tiny", "--rate", "2e-8", "--max-steps", "3000"],
+    "pcm": ["uniaxial", "--assembly", "tiny", "--layout", "pcm", "--rate", "2e-8", "--max-steps", "3000"],
+    "brazilian": ["brazilian", "--assembly", "tiny-disc", "--rate", "5e-8", "--max-steps", "2500"],
+    "triaxial": ["triaxial", "--assembly", "tiny", "--confinement", "10", "--rate", "4e-8", "--max-steps", "1200"],
+}
+RESULT_KEYS = ("steps", "peak_MPa", "strain_at_peak", "E_GPa", "nu", "E_secant_GPa", "deviator_peak_MPa",
+               "sigma_t_MPa", "peak_load_N", "cracks_tension", "cracks_shear", "neighbour_rebuilds",
+               "n_particles", "n_bonds")
+
+# stored on commit 015581c, before the redesign (see the module docstring)
+REFERENCE = {
+    'assembly.tiny': '5dde91e73698360f4d28d13053aa8fa5423c452d3c69acf7994237e00832ffab',
+    'assembly.tiny-disc': '11551c3146934338a6cc65ca130262b7caaf09a9abdda724f798c282d1238382',
+    'checkpoint.state': '2151af8618515f7a4f01259877d8eb0640839814907f568531fb1cce4ac67671',
+    'uniaxial': {
+        'history.csv': 'fb7cb538db1083ddc06059e85fff1f377f0f84165ecdcfc7142e9bc8ea411d76',
+        'cracks.csv': '6df0283799c29c9b82129cc0ad1f163696dca673763c2d27700277cbd154787b',
+        'result': {
+            'steps': '3000', 'peak_MPa': '161.41799244533857', 'strain_at_peak': '0.002999996827327075',
+            'E_GPa': '55.72125465652271', 'nu': '0.15064528038838318', 'E_secant_GPa': '55.112617176564996',
+            'deviator_peak_MPa': '161.41799244533857', 'cracks_tension': '486', 'cracks_shear': '13',
+            'neighbour_rebuilds': '1', 'n_particles': '246', 'n_bonds': '1392',
+        },
+    },
+    'pcm': {
+        'history.csv': 'ecaa4f3b2deb1878734dfa8d19ad57092f04fe7ae28d4963364fb96098d4b987',
+        'cracks.csv': '82482b1c688c47362c132fed27d16e71d8fef26644fa1fb09dfddddffc09e994',
+        'result': {
+            'steps': '3000', 'peak_MPa': '156.7881255565339', 'strain_at_peak': '0.002999996827327075',
+            'E_GPa': '55.09573883804263', 'nu': '0.15252479314218134', 'E_secant_GPa': '54.4921060803768',
+            'deviator_peak_MPa': '156.7881255565339', 'cracks_tension': '56', 'cracks_shear': '1',
+            'neighbour_rebuilds': '2', 'n_particles': '246', 'n_bonds': '1392',
+        },
+    },
+    'brazilian': {
+        'history.csv': 'e16d40f6fc5e6bc7aa333923f50010431287518154cc2433cf803264f02c89bc',
+        'cracks.csv': 'bd3679cc00d81c5fa52e2d4105a9a03b7046eb0e257594839684110473e9d176',
+        'result': {
+            'steps': '1900', 'peak_MPa': '24.084862243183274', 'strain_at_peak': '0.006666666666627075',
+            'sigma_t_MPa': '24.084862243183274', 'peak_load_N': '2723.9337462926433', 'cracks_tension': '526',
+            'cracks_shear': '145', 'neighbour_rebuilds': '2', 'n_particles': '106',
+            'n_bonds': '538',
+        },
+    },
+    'triaxial': {
+        'history.csv': 'e7bd713b6b0b4e906f45d5fe57b7ed1be5ff08ad5a59553ac5d125ec24f63fa1',
+        'cracks.csv': '80d332d02bfec97de2cf33fd508fc5257923378d4e0ef9edf1b38b08dbb988c6',
+        'result': {
+            'steps': '9400', 'peak_MPa': '143.00565453019874', 'strain_at_peak': '0.002400333239179909',
+            'E_GPa': '54.94163631752793', 'nu': '0.12414579112376092', 'E_secant_GPa': '55.13669491235245',
+            'deviator_peak_MPa': '133.00565453019874', 'cracks_tension': '7', 'cracks_shear': '0',
+            'neighbour_rebuilds': '3', 'n_particles': '246', 'n_bonds': '1392',
+        },
+    },
+}
+REFERENCE["checkpointed"] = REFERENCE["resumed"] = REFERENCE["uniaxial"]   # the same run
+
+
+def sha(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def digest_run(run_dir) -> dict:
+    """sha256 of history.csv and cracks.csv, and the key result numbers at full repr."""
+    run_dir = Path(run_dir)
+    res = json.loads((run_dir / "result.json").read_text())
+    return {"history.csv": sha((run_dir / "history.csv").read_bytes()),
+            "cracks.csv": sha((run_dir / "cracks.csv").read_bytes()),
+            "result": {k: repr(res[k]) for k in RESULT_KEYS if k in res}}
+
+
+def digest_assembly(a) -> str:
+    h = hashlib.sha256()
+    for array in (a.x, a.r, a.edges):
+        h.update(np.ascontiguousarray(array).tobytes())
+    return h.hexdigest()
+
+
+def digest_checkpoint_state(path) -> str:
+    """sha256 of every state array (name, dtype, shape, bytes) of a checkpoint file."""
+    ckpt = C.read(path)
+    h = hashlib.sha256()
+    for name in sorted(k for k in ckpt.arrays if k.startswith("state/") or k.startswith("solver/")):
+        a = np.ascontiguousarray(ckpt.arrays[name])
+        h.update(f"{name}{a.dtype.str}{a.shape}".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+def run(name, out, *extra):
+    assert main(["run", *RUNS[name], *FAST, "--out", str(out), *extra]) == 0
+    return digest_run(out)
+
+
+@pytest.fixture(scope="module")
+def digests(tmp_path_factory, tiny, tiny_disc):
+    base = tmp_path_factory.mktemp("same_bits")
+    got = {"assembly.tiny": digest_assembly(tiny), "assembly.tiny-disc": digest_assembly(tiny_disc)}
+    for name in RUNS:
+        got[name] = run(name, base / name)
+    # checkpoint round trip: the same uniaxial run with checkpoints, its result and the
+    # newest checkpoint removed, resumed from the one before
+    ck = base / "checkpointed"
+    got["checkpointed"] = run("uniaxial", ck, "--checkpoint-every", "1000")
+    files = C.checkpoint_files(ck / C.CKPT_DIR)
+    got["checkpoint.state"] = digest_checkpoint_state(files[1][1])
+    (ck / "result.json").unlink()
+    files[0][1].unlink()
+    assert main(["resume", str(ck), "--no-progress", "--no-render"]) == 0
+    got["resumed"] = digest_run(ck)
+    return got
+
+
+@pytest.mark.parametrize("key", ["assembly.tiny", "assembly.tiny-disc", *RUNS, "checkpointed",
+                                 "checkpoint.state", "resumed"])
+def test_same_bits_as_before_the_redesign(digests, key):
+    assert digests[key] == REFERENCE[key]
+
+
+def test_checkpoints_and_resume_change_nothing(digests):
+    assert digests["checkpointed"] == digests["uniaxial"] == digests["resumed"]
