@@ -14,9 +14,15 @@ three XML PolyData files are written, named by step:
   counts of the bond's points in each state.
 - ``walls_XXXXXXXX.vtp`` -- one small square per wall in its plane, cell arrays
   ``wall_kind`` (W,) (0 platen, 1 membrane panel) and ``wall_normal`` (W, 3).
+- ``cracks_XXXXXXXX.vtp`` -- the crack points of ``cracks.csv`` logged up to the
+  state's step, as a point cloud (one vertex per cracked bond point at its position),
+  point arrays ``mode`` (K,) int (0 tension, 1 shear), ``step`` (K,) the step it
+  cracked, ``bond`` (K,), ``normal`` (K, 3) unit normal of the bond plane and ``rb``
+  (K,) bond radius [m].
 
 ``crack_growth.pvd`` lists them as a time series (time = step; part 0 particles,
-part 1 bonds, part 2 walls); ParaView opens it as a multiblock over time.
+part 1 bonds, part 2 walls, part 3 cracks); ParaView opens it as a multiblock over
+time. A run writes the intermediate states with ``taichi-gcm run --snapshot-every N``.
 """
 
 from __future__ import annotations
@@ -29,11 +35,12 @@ import numpy as np
 from . import scene
 from .meshes import segment_lines, square_quads
 from .run_io import (
-    final_step, geometry_of, list_snapshots, load_particles, load_result, load_snapshot, require_run_dir,
+    Cracks, final_step, geometry_of, list_snapshots, load_cracks, load_particles, load_result, load_snapshot,
+    require_run_dir,
 )
 
 PVD_NAME = "crack_growth.pvd"
-PARTS = ("particles", "bonds", "walls")
+PARTS = ("particles", "bonds", "walls", "cracks")
 
 
 def particle_damage(bonds: np.ndarray, point_state: np.ndarray, n_particles: int) -> np.ndarray:
@@ -92,6 +99,20 @@ def state_meshes(state: dict, x_initial: np.ndarray, bonds: np.ndarray, geometry
     return {"particles": particles, "bonds": bond_mesh, "walls": walls}
 
 
+def crack_points(cracks: Cracks, step: int):
+    """PolyData point cloud of the cracks logged at or before ``step``: one vertex per
+    cracked bond point, point arrays mode (0 tension, 1 shear), step, bond, normal, rb."""
+    pv = scene.pyvista_offscreen()
+    upto = cracks.select(cracks.step <= step)
+    cloud = pv.PolyData(np.asarray(upto.position, dtype=float).reshape(-1, 3))
+    cloud.point_data["mode"] = upto.mode.astype(np.int32)
+    cloud.point_data["step"] = upto.step.astype(np.int64)
+    cloud.point_data["bond"] = upto.bond.astype(np.int64)
+    cloud.point_data["normal"] = np.asarray(upto.normal, dtype=float).reshape(-1, 3)
+    cloud.point_data["rb"] = upto.rb.astype(float)
+    return cloud
+
+
 def write_pvd(path: Path, entries: list[tuple[int, int, str]]) -> Path:
     """Write a ParaView collection file listing ``entries`` [(step, part, relative file)]."""
     lines = ['<?xml version="1.0"?>',
@@ -105,8 +126,8 @@ def write_pvd(path: Path, entries: list[tuple[int, int, str]]) -> Path:
 
 
 def write_vtk(run_dir: str | Path, out_dir: str | Path | None = None) -> Path:
-    """Write particles/bonds/walls ``.vtp`` files for every snapshot and the final state,
-    and the ``crack_growth.pvd`` series listing them, into ``out_dir`` (default
+    """Write particles/bonds/walls/cracks ``.vtp`` files for every snapshot and the final
+    state, and the ``crack_growth.pvd`` series listing them, into ``out_dir`` (default
     ``RUN_DIR/vtk``). A snapshot at the final step is replaced by the final state.
     Returns the ``.pvd`` path."""
     run_dir = require_run_dir(run_dir)
@@ -117,6 +138,7 @@ def write_vtk(run_dir: str | Path, out_dir: str | Path | None = None) -> Path:
     final = load_particles(run_dir)
     x_initial, bonds = final["x_initial"], final["bonds"]
     last = final_step(result)
+    cracks = load_cracks(run_dir)
 
     states: list[tuple[int, dict | Path]] = [(s, p) for s, p in list_snapshots(run_dir) if s != last]
     states.append((last, final))
@@ -124,7 +146,8 @@ def write_vtk(run_dir: str | Path, out_dir: str | Path | None = None) -> Path:
     for step, state in sorted(states, key=lambda item: item[0]):
         if isinstance(state, Path):
             state = load_snapshot(state, n_bonds=bonds.shape[0], n_particles=x_initial.shape[0])
-        for part, (name, mesh) in enumerate(state_meshes(state, x_initial, bonds, geometry).items()):
+        meshes = dict(state_meshes(state, x_initial, bonds, geometry), cracks=crack_points(cracks, step))
+        for part, (name, mesh) in enumerate(meshes.items()):
             file_name = f"{name}_{step:08d}.vtp"
             mesh.save(out_dir / file_name)
             entries.append((step, part, file_name))

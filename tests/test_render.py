@@ -382,6 +382,26 @@ def test_vtk_files_load_back_with_arrays_and_counts(runs, tmp_path):
     assert pvd == tmp_path / "vtk" / "crack_growth.pvd"
 
 
+def test_vtk_crack_points_are_the_cracks_logged_up_to_each_state(runs, tmp_path):
+    import pyvista as pv
+
+    from taichi_gcm.render import write_vtk
+    from taichi_gcm.render.run_io import load_cracks
+
+    write_vtk(runs["fractured"], tmp_path / "vtk")
+    cracks = load_cracks(runs["fractured"])
+    counts = []
+    for step in (1000, 3000, 5000):
+        cloud = pv.read(tmp_path / "vtk" / f"cracks_{step:08d}.vtp")
+        upto = cracks.select(cracks.step <= step)
+        assert cloud.n_points == len(upto) and cloud.n_cells == len(upto)   # one vertex per point
+        np.testing.assert_array_equal(cloud.point_data["step"], upto.step)
+        np.testing.assert_array_equal(cloud.point_data["mode"], upto.mode)
+        np.testing.assert_allclose(cloud.points, upto.position)
+        counts.append(cloud.n_points)
+    assert counts[0] < counts[1] < counts[2] == len(cracks)
+
+
 def test_pvd_lists_every_snapshot_and_the_final_state(tmp_path):
     import pyvista as pv
 
@@ -392,14 +412,14 @@ def test_pvd_lists_every_snapshot_and_the_final_state(tmp_path):
     assert pvd == run / "vtk" / "crack_growth.pvd"
     text = pvd.read_text()
     for step in (500, 2500, 5000):  # the snapshot at the final step is not listed twice
-        for part in ("particles", "bonds", "walls"):
+        for part in ("particles", "bonds", "walls", "cracks"):
             assert text.count(f'file="{part}_{step:08d}.vtp"') == 1
             assert (run / "vtk" / f"{part}_{step:08d}.vtp").is_file()
     reader = pv.get_reader(pvd)
     assert list(reader.time_values) == [500.0, 2500.0, 5000.0]
     reader.set_active_time_value(2500.0)
     block = reader.read()
-    assert block.n_blocks == 3 and block[0].n_points == 80
+    assert block.n_blocks == 4 and block[0].n_points == 80
 
 
 # ---------------------------------------------------------------------- bad input / CLI
