@@ -17,6 +17,7 @@ from multiprocessing import get_context
 from pathlib import Path
 
 from .errors import GcmError, InputError
+from .labtests import lab_test
 from .labrun import RunRequest, default_assembly, load_assembly, resolve_material
 from .measure import mohr_coulomb, secant_friction_angles
 from .runio import atomic_write, write_json
@@ -65,7 +66,7 @@ def plan(settings: CampaignSettings) -> list[RunRequest]:
 
 
 def run_dir_name(req: RunRequest) -> str:
-    tail = f"-{req.confinement_MPa:g}MPa" if req.test == "triaxial" else ""
+    tail = f"-{req.confinement_MPa:g}MPa" if lab_test(req.test).membrane else ""
     return f"{req.params}-{req.test}{tail}"
 
 
@@ -101,13 +102,14 @@ def finished_result(req: RunRequest, run_dir) -> dict | None:
     of this very request (same test, set, assembly, confinement, layout, rate, damping;
     a run the strain cap stopped counts only if its cap was at least the request's);
     None otherwise, so a restarted campaign redoes only what is missing."""
-    from .protocol import DEFAULT_RATE, LoadSettings
+    from .protocol import LoadSettings
+    load = LoadSettings(rate=req.rate, max_strain=req.max_strain)
     path = Path(run_dir) / "result.json"
     try:
         res = json.loads(path.read_text())
     except (OSError, ValueError):
         return None
-    rate = DEFAULT_RATE[req.test] if req.rate is None else float(req.rate)
+    rate = load.rate_for(req.test)
     same = (isinstance(res, dict) and res.get("status") not in (None, "interrupted")
             and res.get("test") == req.test and res.get("params") == req.params.split(":")[-1]
             and res.get("assembly") == req.assembly and res.get("layout") == req.layout
@@ -115,7 +117,7 @@ def finished_result(req: RunRequest, run_dir) -> dict | None:
             and math.isclose(res.get("rate_m_per_step", -1.0), rate, rel_tol=1e-9)
             and math.isclose(res.get("alpha", -1.0), req.alpha, rel_tol=1e-12))
     if same and res.get("status") == "strain cap":
-        cap = LoadSettings(max_strain=req.max_strain).max_strain_for(req.test)
+        cap = load.max_strain_for(req.test)
         same = res.get("load_settings", {}).get("max_strain", 0.0) >= cap * (1 - 1e-12)
     return res if same else None
 

@@ -8,6 +8,7 @@ import numpy as np
 
 from .builder import ModelBuilder
 from .errors import GcmError
+from .labtests import UNIAXIAL
 from .layouts import parse_layout
 from .materials import Material, parameter_set
 from .model import DYNAMIC, QUASI_STATIC
@@ -17,7 +18,7 @@ A1 = parameter_set("GCM-A1")
 ELASTIC = A1.with_(sigma_t=1e15, tau=1e15, name="elastic")
 R = 1e-3
 MODES = (QUASI_STATIC, DYNAMIC)
-QS_RATE = 0.25e-8                          # the paper's platen rate, m per quasi-static step
+QS_RATE = UNIAXIAL.rate                    # the paper's platen rate, m per quasi-static step
 
 
 # ---------------------------------------------------------------- closed forms

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from .campaign import PAPER_TABLE2
+from .labtests import BRAZILIAN, UNIAXIAL, lab_test
 from .resources import package_dir
 from .labrun import RunRequest, run_request
 from .runio import atomic_write, write_json
@@ -66,10 +67,10 @@ def _measure(s: StudySettings, setting: dict, out: Path) -> dict:
                     "(SPEC §3: a quasi-static step moves a particle ~1e-9 m, below f32 resolution)")
     tag = f"{setting['assembly']}-{setting['layout']}-r{setting['rate']:g}-a{setting['alpha']:g}"
     uni = _run_or_reuse(RunRequest(test="uniaxial", params=s.params, assembly=setting["assembly"],
-                                   layout=setting["layout"], rate=0.25e-8 * setting["rate"],
+                                   layout=setting["layout"], rate=UNIAXIAL.rate * setting["rate"],
                                    alpha=setting["alpha"]), out / f"uni-{tag}")
     bra = _run_or_reuse(RunRequest(test="brazilian", params=s.params, assembly=s.disc, layout=setting["layout"],
-                                   rate=0.75e-9 * setting["rate"], alpha=setting["alpha"]), out / f"bra-{tag}")
+                                   rate=BRAZILIAN.rate * setting["rate"], alpha=setting["alpha"]), out / f"bra-{tag}")
     return dict(supported=True, E_GPa=uni.get("E_GPa"), nu=uni.get("nu"), qu_MPa=uni["peak_MPa"],
                 sigma_t_MPa=bra["sigma_t_MPa"], wall_s=uni["wall_s"] + bra["wall_s"],
                 steps=uni["steps"] + bra["steps"])
@@ -180,7 +181,6 @@ def format_markdown(study: dict) -> str:
 
 STUDY_FILE = package_dir("taichi_gcm.data") / "study.json"
 COARSE_STUDY_FILE = STUDY_FILE.with_name("study-coarse.json")
-DEFAULT_RATES = {"brazilian": 0.75e-9}
 
 
 def study_error_bound(test: str, layout: str, alpha: float, rate: float, assembly: str | None,
@@ -200,7 +200,7 @@ def study_error_bound(test: str, layout: str, alpha: float, rate: float, assembl
         study = json.loads(path.read_text())
     except (OSError, ValueError) as exc:
         return dict(status=f"unreadable study file: {exc}", file=str(path))
-    multiple = rate / DEFAULT_RATES.get(test, 0.25e-8)
+    multiple = rate / lab_test(test).rate
     for row in study.get("rows", []):
         st = row["setting"]
         if (row.get("supported") and st["layout"] == layout and math.isclose(st["alpha"], alpha)

@@ -1,8 +1,9 @@
 """Laboratory test scenes (paper section 3, SPEC §5): uniaxial, triaxial, Brazilian.
 
 A scene takes an assembly (positions, radii, bonds, geometry) and a material, and builds
-the Model with the walls the test needs: two platens (all tests) and, for the triaxial
-test only, the servo-controlled membrane of planar panels. It holds no physics.
+the Model with the walls the test needs: two platens (all tests) and, for a test whose
+record asks for one (``LabTest.membrane``: the triaxial test), the servo-controlled membrane
+of planar panels. It holds no physics and never switches on a test's name.
 
 Geometry (see ``taichi_gcm.assembly``): cylinders have axis z from z = 0 to H; the
 Brazilian disc has axis y and is loaded along z between platens.
@@ -15,10 +16,11 @@ import numpy as np
 
 from ..builder import ModelBuilder
 from ..errors import InputError
+from ..labtests import LAB_TESTS, LabTest, lab_test
 from ..materials import Material
 from ..model import QUASI_STATIC, Model
 
-TESTS = ("uniaxial", "triaxial", "brazilian")
+TESTS = tuple(LAB_TESTS)
 PLATEN_FACTOR = 1.0          # wall contact stiffness factor of E_c pi R (SPEC §5)
 MEMBRANE_FACTOR = 0.1        # "around 10% of the inter-particle stiffness" (paper §3)
 
@@ -60,17 +62,19 @@ class LabScene:
     height0: float                    # initial platen gap [m]
     info: dict = field(default_factory=dict)
 
+    @property
+    def lab(self) -> LabTest:
+        """The record of this scene's test kind."""
+        return LAB_TESTS[self.test]
 
-def build_scene(test: str, x, r, edges, geometry: dict, material: Material,
+
+def build_scene(test: str | LabTest, x, r, edges, geometry: dict, material: Material,
                 settings: SceneSettings = SceneSettings()) -> LabScene:
-    """Build the Model of a lab test on an assembly."""
-    if test not in TESTS:
-        raise InputError(f"unknown test {test!r}; use one of {', '.join(TESTS)}")
+    """Build the Model of a lab test (a name or a LabTest) on an assembly."""
+    lab = lab_test(test)
     kind = geometry.get("kind")
-    if test == "brazilian" and kind != "disc":
-        raise InputError(f"the Brazilian test needs a disc assembly, got a {kind}")
-    if test != "brazilian" and kind != "cylinder":
-        raise InputError(f"the {test} test needs a cylinder assembly, got a {kind}")
+    if kind != lab.specimen:
+        raise InputError(f"the {lab.name} test needs a {lab.specimen} assembly, got a {kind}")
     x = np.asarray(x, np.float64)
     r = np.asarray(r, np.float64)
     b = ModelBuilder()
@@ -81,12 +85,12 @@ def build_scene(test: str, x, r, edges, geometry: dict, material: Material,
     bottom = b.add_wall((0.0, 0.0, z_low), (0.0, 0.0, 1.0), stiffness_factor=PLATEN_FACTOR, kind=0)
     top = b.add_wall((0.0, 0.0, z_high), (0.0, 0.0, -1.0), stiffness_factor=PLATEN_FACTOR, kind=0)
     membrane, areas, info = [], [], dict(z_low=z_low, z_high=z_high)
-    if test == "triaxial":
+    if lab.membrane:
         membrane, areas = _add_membrane(b, x, r, geometry, settings, z_low, z_high)
         info["membrane_particles_per_panel"] = panel_coverage(x, r, settings)
-    model = b.finalize(mode=settings.mode, alpha=settings.alpha, servo=test == "triaxial",
+    model = b.finalize(mode=settings.mode, alpha=settings.alpha, servo=lab.membrane,
                        contacts=settings.contacts)
-    return LabScene(test=test, model=model, bottom=bottom, top=top, membrane=np.array(membrane, int),
+    return LabScene(test=lab.name, model=model, bottom=bottom, top=top, membrane=np.array(membrane, int),
                     panel_area=np.array(areas), geometry=dict(geometry), height0=z_high - z_low,
                     info=info)
 

@@ -1,0 +1,32 @@
+"""The laboratory tests, one record each (paper section 3, SPEC §5).
+
+A :class:`LabTest` says everything that differs between test kinds: the specimen it needs,
+the walls it adds, the paper's loading rate, the strain cap, what a record measures, which
+fields its result adds and how the renderer labels it. The scene builder, the protocol, the
+campaign, the study, the CLI and the renderer all read the record; none of them switches on
+the test's name. A new test kind is one file plus one line below.
+
+Importing this package loads NumPy only (the renderer reads it too).
+"""
+from __future__ import annotations
+
+from ..errors import InputError
+from .base import LabTest
+from .brazilian import BRAZILIAN
+from .triaxial import TRIAXIAL
+from .uniaxial import UNIAXIAL
+
+LAB_TESTS: dict[str, LabTest] = {t.name: t for t in (UNIAXIAL, TRIAXIAL, BRAZILIAN)}
+
+
+def lab_test(name) -> LabTest:
+    """The record of a test kind by name (a LabTest passes through)."""
+    if isinstance(name, LabTest):
+        return name
+    try:
+        return LAB_TESTS[name]
+    except (KeyError, TypeError):
+        raise InputError(f"unknown test {name!r}; use one of {', '.join(LAB_TESTS)}") from None
+
+
+__all__ = ["BRAZILIAN", "LAB_TESTS", "LabTest", "TRIAXIAL", "UNIAXIAL", "lab_test"]

@@ -1,0 +1,61 @@
+"""The record of a lab-test kind, and the compression tests' measurements (SPEC §5)."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable, Mapping
+
+import numpy as np
+
+from ..measure import elastic_constants
+
+
+@dataclass(frozen=True)
+class LabTest:
+    """One kind of laboratory test.
+
+    name            : the name users type (``taichi-gcm run NAME``) and result.json's ``test``
+    specimen        : assembly shape it needs, ``"cylinder"`` (axis z) or ``"disc"`` (axis y)
+    rate            : the paper's platen speed, m per quasi-static step (section 3)
+    max_strain      : default stop at this axial strain (Brazilian: platen displacement / D)
+    membrane        : servo-controlled membrane panels around the specimen, an isotropic
+                      stage before loading, and a confinement that may be > 0
+    assembly_prefix : the named assembly of a size is ``prefix + size`` (``brazilian-coarse``)
+    strength_key    : result.json's strength field (renderer titles, the campaign's tables)
+    strength_label  : its name in titles
+    curve           : history.csv column of the loading curve (peak step, plots)
+    curve_label     : its axis label
+    """
+
+    name: str
+    specimen: str
+    rate: float
+    max_strain: float
+    membrane: bool = False
+    assembly_prefix: str = ""
+    strength_key: str = "peak_MPa"
+    strength_label: str = "peak"
+    curve: str = "axial_stress_MPa"
+    curve_label: str = "axial stress [MPa]"
+
+    def assembly_for(self, size: str) -> str:
+        """The named assembly of this test at a size (``coarse``, ``fine``, ``small``...)."""
+        return self.assembly_prefix + size
+
+    def measure(self, disp: float, load: float, gap0: float, geometry: Mapping,
+                lateral: Callable[[], float]) -> tuple[float, float, float]:
+        """(axial strain, axial stress [Pa], lateral strain) of one record, compression
+        positive: platen displacement over the initial gap, platen load over the section."""
+        area = math.pi * (0.5 * geometry["diameter"]) ** 2
+        return disp / gap0, load / area, lateral()
+
+    def results(self, strain: np.ndarray, stress: np.ndarray, lateral: np.ndarray, load_N: np.ndarray,
+                confinement: float) -> dict:
+        """The fields this test adds to result.json from its loading curve (SI arrays).
+
+        Compression: E, nu (tangent over 40-60% of the peak deviator) and the secant
+        modulus at 50% (``measure.elastic_constants``), and the deviator at the peak."""
+        ipk = int(np.argmax(stress))
+        deviator = stress - confinement
+        E, nu, E_sec = elastic_constants(strain, deviator, lateral)
+        return dict(E_GPa=E / 1e9, nu=nu, E_secant_GPa=E_sec / 1e9, deviator_peak_MPa=float(deviator[ipk] / 1e6))

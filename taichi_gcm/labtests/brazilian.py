@@ -1,0 +1,28 @@
+"""Brazilian (indirect tension) test (paper section 3): a disc of axis y loaded along z
+between platens at the paper's 0.75e-9 m per step; sigma_t = 2 P / (pi D t) at the peak
+load."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..measure import brazilian_strength
+from .base import LabTest
+
+
+@dataclass(frozen=True)
+class Brazilian(LabTest):
+    def measure(self, disp, load, gap0, geometry, lateral):
+        """Strain = platen displacement / D; 'stress' = the splitting stress of the load."""
+        d = geometry["diameter"]
+        return disp / d, brazilian_strength(load, d, geometry["thickness"]), 0.0
+
+    def results(self, strain, stress, lateral, load_N, confinement):
+        ipk = int(np.argmax(stress))
+        return dict(sigma_t_MPa=float(stress[ipk] / 1e6), peak_load_N=float(load_N[ipk]))
+
+
+BRAZILIAN = Brazilian(name="brazilian", specimen="disc", rate=0.75e-9, max_strain=0.02,
+                      assembly_prefix="brazilian-", strength_key="sigma_t_MPa", strength_label="sigma_t",
+                      curve="load_N", curve_label="platen load [N]")
