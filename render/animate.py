@@ -18,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from taichi_gcm.labtests import LAB_TESTS
+
 from . import scene, style
 from .errors import RenderArgumentError, RenderDependencyError
 from .meshes import disc_polygons
@@ -148,7 +150,8 @@ def animate_cracks(run_dir: str | Path, out_path: str | Path | None = None, fram
     growing = {m: _GrowingDiscs(cracks.select(cracks.mode == i)) for i, m in enumerate(CRACK_MODES)}
 
     view_size = (max(16, int(round(0.6 * size[0]))), size[1])
-    panel = _CurvePanel(history, result["test"] == "brazilian", (size[0] - view_size[0], size[1]),
+    panel = _CurvePanel(history, LAB_TESTS[result["test"]].plot == "load_displacement",
+                        (size[0] - view_size[0], size[1]),
                         title=scene.run_title(result))
     steps = frame_steps(history["step"], frames)
 

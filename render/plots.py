@@ -22,6 +22,8 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
+from taichi_gcm.labtests import LAB_TESTS
+
 from . import style
 from .errors import RenderArgumentError, RunFileError
 from .run_io import load_history, load_result, require_run_dir
@@ -185,7 +187,7 @@ def envelope_points(run_dirs: Sequence[str | Path]) -> np.ndarray:
     pts = []
     for run_dir in run_dirs:
         result = load_result(run_dir)
-        if result["test"] == "brazilian":
+        if not LAB_TESTS[result["test"]].envelope:
             continue
         try:
             pts.append((float(result.get("confinement_MPa") or 0.0), float(result["peak_MPa"])))
@@ -243,7 +245,7 @@ def plot_run(run_dir: str | Path, out_dir: str | Path | None = None) -> list[Pat
     result = load_result(run_dir)
     history = load_history(run_dir)
     title = _title(result)
-    if result["test"] == "brazilian":
+    if LAB_TESTS[result["test"]].plot == "load_displacement":
         sigma_t = result.get("sigma_t_MPa")
         sigma_t = float(sigma_t) if isinstance(sigma_t, (int, float)) else None
         return [plot_load_displacement(history, out_dir / "load_displacement.png", title, sigma_t),

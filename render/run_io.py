@@ -23,6 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
+from taichi_gcm.labtests import LAB_TESTS
+
 from .errors import RunDirNotFoundError, RunFileError, RunFileNotFoundError
 
 HISTORY_COLUMNS = (
@@ -139,9 +141,9 @@ def load_result(run_dir: str | Path) -> dict:
         raise RunFileError(f"{path}: not valid JSON ({exc})") from None
     if not isinstance(result, dict):
         raise RunFileError(f"{path}: expected a JSON object, got {type(result).__name__}")
-    if result.get("test") not in ("uniaxial", "triaxial", "brazilian"):
+    if result.get("test") not in LAB_TESTS:
         raise RunFileError(
-            f"{path}: 'test' must be uniaxial, triaxial or brazilian, got {result.get('test')!r}")
+            f"{path}: 'test' must be {', '.join(LAB_TESTS)}, got {result.get('test')!r}")
     geometry_of(result, path)  # validates
     return result
 
@@ -205,11 +207,12 @@ def load_history(run_dir: str | Path) -> dict[str, np.ndarray]:
 
 
 def peak_step(run_dir: str | Path, result: dict | None = None) -> int:
-    """The step of the peak of a run: largest axial stress (uniaxial, triaxial) or platen
-    load (Brazilian) in ``history.csv``, the first such row on a tie."""
+    """The step of the peak of a run: largest value of its test's loading curve
+    (``LabTest.curve``: axial stress, or the platen load of the Brazilian test) in
+    ``history.csv``, the first such row on a tie."""
     result = load_result(run_dir) if result is None else result
     hist = load_history(run_dir)
-    column = "load_N" if result["test"] == "brazilian" else "axial_stress_MPa"
+    column = LAB_TESTS[result["test"]].curve
     return int(hist["step"][int(np.argmax(hist[column]))])
 
 

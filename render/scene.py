@@ -23,6 +23,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from taichi_gcm.labtests import LAB_TESTS
+
 from . import style
 from .errors import RenderArgumentError
 from .meshes import circle_points, disc_polygons
@@ -240,13 +242,12 @@ def run_title(result: dict) -> str:
     """One-line title of a run, e.g. "uniaxial GCM-A1 coarse, peak 152.3 MPa"."""
     parts = [str(result.get(k)) for k in ("test", "params", "assembly") if result.get(k)]
     title = " ".join(parts)
-    key = "sigma_t_MPa" if result.get("test") == "brazilian" else "peak_MPa"
-    value = result.get(key)
+    lab = LAB_TESTS[result["test"]]
+    value = result.get(lab.strength_key)
     if isinstance(value, (int, float)) and np.isfinite(value):
-        label = "sigma_t" if key == "sigma_t_MPa" else "peak"
-        title += f", {label} {value:.1f} MPa"
+        title += f", {lab.strength_label} {value:.1f} MPa"
     confinement = result.get("confinement_MPa")
-    if result.get("test") == "triaxial" and isinstance(confinement, (int, float)):
+    if lab.membrane and isinstance(confinement, (int, float)):
         title += f", sigma_3 {confinement:g} MPa"
     return title
 

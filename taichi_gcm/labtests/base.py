@@ -25,6 +25,9 @@ class LabTest:
     strength_label  : its name in titles
     curve           : history.csv column of the loading curve (peak step, plots)
     curve_label     : its axis label
+    plot            : the renderer's loading plot, ``"stress_strain"`` (with lateral and
+                      volumetric strain) or ``"load_displacement"``
+    envelope        : its peak is a point (sigma_3, sigma_1) of the strength envelope
     """
 
     name: str
@@ -37,6 +40,8 @@ class LabTest:
     strength_label: str = "peak"
     curve: str = "axial_stress_MPa"
     curve_label: str = "axial stress [MPa]"
+    plot: str = "stress_strain"
+    envelope: bool = True
 
     def assembly_for(self, size: str) -> str:
         """The named assembly of this test at a size (``coarse``, ``fine``, ``small``...)."""

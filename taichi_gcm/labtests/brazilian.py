@@ -25,4 +25,5 @@ class Brazilian(LabTest):
 
 BRAZILIAN = Brazilian(name="brazilian", specimen="disc", rate=0.75e-9, max_strain=0.02,
                       assembly_prefix="brazilian-", strength_key="sigma_t_MPa", strength_label="sigma_t",
-                      curve="load_N", curve_label="platen load [N]")
+                      curve="load_N", curve_label="platen load [N]", plot="load_displacement",
+                      envelope=False)
