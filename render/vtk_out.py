@@ -17,8 +17,9 @@ three XML PolyData files are written, named by step:
 - ``cracks_XXXXXXXX.vtp`` -- the crack points of ``cracks.csv`` logged up to the
   state's step, as a point cloud (one vertex per cracked bond point at its position),
   point arrays ``mode`` (K,) int (0 tension, 1 shear), ``step`` (K,) the step it
-  cracked, ``bond`` (K,), ``normal`` (K, 3) unit normal of the bond plane and ``rb``
-  (K,) bond radius [m].
+  cracked, ``bond`` (K,), ``rb`` (K,) bond radius [m] and ``normal`` (K, 3) unit
+  normal of the bond plane (absent while there are no cracks: VTK has no empty
+  vectors through pyvista).
 
 ``crack_growth.pvd`` lists them as a time series (time = step; part 0 particles,
 part 1 bonds, part 2 walls, part 3 cracks); ParaView opens it as a multiblock over
@@ -108,8 +109,9 @@ def crack_points(cracks: Cracks, step: int):
     cloud.point_data["mode"] = upto.mode.astype(np.int32)
     cloud.point_data["step"] = upto.step.astype(np.int64)
     cloud.point_data["bond"] = upto.bond.astype(np.int64)
-    cloud.point_data["normal"] = np.asarray(upto.normal, dtype=float).reshape(-1, 3)
     cloud.point_data["rb"] = upto.rb.astype(float)
+    if len(upto):                                    # pyvista refuses an empty (0, 3) array
+        cloud.point_data["normal"] = np.asarray(upto.normal, dtype=float)
     return cloud
 
 
