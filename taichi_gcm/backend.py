@@ -21,6 +21,43 @@ from .errors import InputError
 
 _ARCHS = {"cpu": "cpu", "x64": "cpu", "cuda": "cuda", "gpu": "gpu", "vulkan": "vulkan"}
 _state = {"arch": None, "fp": None, "generation": 0}
+# CPU threads at most this many per core the process may run on: beyond, threads only
+# contend (a typo such as --threads 10000 would start them all)
+MAX_THREADS_PER_CORE = 4
+
+
+def usable_cores() -> int:
+    """Cores this process may run on (its CPU affinity; os.cpu_count() where unknown)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
+
+
+def check_threads(threads, name: str = "--threads") -> int | None:
+    """``threads`` (None: the default) if it is a whole number in [1, 4 x usable cores];
+    InputError naming ``name`` otherwise."""
+    if threads is None:
+        return None
+    limit = MAX_THREADS_PER_CORE * usable_cores()
+    if isinstance(threads, bool) or not isinstance(threads, int):
+        raise InputError(f"{name} must be a whole number, got {threads!r}")
+    if not 1 <= threads <= limit:
+        raise InputError(f"{name} must be in [1, {limit}] ({MAX_THREADS_PER_CORE} x the {usable_cores()} "
+                         f"cores this process may use), got {threads}")
+    return threads
+
+
+def env_threads() -> int | None:
+    """$TAICHI_GCM_THREADS as a checked thread count (None when unset or empty)."""
+    text = os.environ.get("TAICHI_GCM_THREADS", "").strip()
+    if not text:
+        return None
+    try:
+        value = int(text)
+    except ValueError:
+        raise InputError(f"$TAICHI_GCM_THREADS must be a whole number, got {text!r}") from None
+    return check_threads(value, "$TAICHI_GCM_THREADS")
 
 
 def init(arch: str = "cpu", threads: int | None = None, precision: str = "f64",
@@ -38,10 +75,9 @@ def init(arch: str = "cpu", threads: int | None = None, precision: str = "f64",
         raise InputError(f"unknown Taichi arch {arch!r}; use one of cpu, cuda, gpu")
     if precision not in ("f64", "f32"):
         raise InputError(f"unknown precision {precision!r}; use f64 or f32")
+    threads = env_threads() if threads is None else check_threads(threads)
     if _state["arch"] == arch and _state["fp"] == precision:
         return arch
-    if threads is None and os.environ.get("TAICHI_GCM_THREADS"):
-        threads = int(os.environ["TAICHI_GCM_THREADS"])
     kwargs = dict(arch=getattr(ti, _ARCHS[arch]),
                   default_fp=ti.f64 if precision == "f64" else ti.f32,
                   default_ip=ti.i32, fast_math=False, random_seed=seed,

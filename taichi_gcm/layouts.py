@@ -13,6 +13,10 @@ import numpy as np
 
 from .errors import InputError
 
+# Points per bond at most: each point costs memory and time per bond (docs/reliability.md);
+# rings(N, M) is refused from its counts, before any point is made.
+MAX_POINTS_PER_BOND = 256
+
 
 def pcm() -> np.ndarray:
     """The classic point contact: one point at the disc centre."""
@@ -35,6 +39,9 @@ def rings(n_rings: int, points_per_ring: int) -> np.ndarray:
     """
     if n_rings < 1 or points_per_ring < 3:
         raise InputError(f"rings({n_rings}, {points_per_ring}): need n_rings >= 1 and points_per_ring >= 3")
+    if n_rings * points_per_ring > MAX_POINTS_PER_BOND:
+        raise InputError(f"local-point layout rings({n_rings},{points_per_ring}) has {n_rings * points_per_ring} "
+                         f"points per bond, more than {MAX_POINTS_PER_BOND}")
     rows = []
     for k in range(n_rings):
         r_in, r_out = k / n_rings, (k + 1) / n_rings

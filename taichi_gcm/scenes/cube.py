@@ -26,6 +26,30 @@ def lattice_cube(n_side: int, radius: float = 1e-3, jitter: float = 0.05, seed: 
     return x, r, delaunay_edges(x)
 
 
+def check_cube(n_side, layout: str = "gcm5", out_dir=None) -> None:
+    """The cube command's inputs before any work: 2 <= n_side, n_side^3 at most the
+    specimens' particle limit and within memory, a known layout, a writable --out."""
+    from ..errors import InputError
+    from ..layouts import parse_layout
+    from ..memory import BONDS_PER_PARTICLE_BOUND, check_scene_memory
+    from ..specimen import MAX_PARTICLES
+    if isinstance(n_side, bool) or not isinstance(n_side, int) or n_side < 2:
+        raise InputError(f"--n-side must be a whole number >= 2 (a bottom and a top layer), got {n_side!r}")
+    if n_side ** 3 > MAX_PARTICLES:
+        raise InputError(f"--n-side {n_side} makes {n_side ** 3:,} particles, more than {MAX_PARTICLES:,}")
+    try:
+        points = len(parse_layout(layout))
+    except InputError as exc:
+        raise InputError(f"--layout: {exc}") from None
+    n = n_side ** 3
+    check_scene_memory(f"--n-side {n_side}", n, BONDS_PER_PARTICLE_BOUND * n, points, bonds_estimated=True)
+    if out_dir is not None:
+        from ..outpaths import out_problem
+        why = out_problem(out_dir, "dir")
+        if why is not None:
+            raise InputError(f"--out {out_dir}: {why}")
+
+
 def delaunay_edges(x: np.ndarray) -> np.ndarray:
     """Unique edges (i<j) of the Delaunay tetrahedra of the points x (N,3)."""
     tet = Delaunay(x).simplices
