@@ -51,6 +51,34 @@ def vessel_of(geometry: dict):
     raise InputError(f"geometry kind must be one of {_KINDS}, got {kind!r}")
 
 
+def check_geometry(geometry) -> dict:
+    """``geometry`` if it is a dict of a known kind with finite, positive sizes [m];
+    InputError naming the key otherwise (a NaN height would fail only at the crack map)."""
+    if not isinstance(geometry, dict):
+        raise InputError(f"geometry must be a JSON object, got {type(geometry).__name__}")
+    kind = geometry.get("kind")
+    if kind not in _KINDS:
+        raise InputError(f"geometry kind must be one of {_KINDS}, got {kind!r}")
+    for key in ("diameter", "height" if kind == "cylinder" else "thickness"):
+        value = geometry.get(key)
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+            raise InputError(f"geometry {key} of the {kind} must be a number [m], got {value!r}")
+        if not (np.isfinite(value) and value > 0):
+            raise InputError(f"geometry {key} of the {kind} must be finite and > 0 [m], got {value!r}")
+    return geometry
+
+
+def _check_separate(x: np.ndarray, r: np.ndarray) -> None:
+    """Refuse particles whose centres coincide (closer than 1e-6 of the smaller radius)."""
+    from scipy.spatial import cKDTree
+    tol = 1e-6 * float(r.min())
+    pairs = cKDTree(x).query_pairs(tol, output_type="ndarray")
+    if len(pairs):
+        i, j = sorted(int(v) for v in pairs[0])
+        raise InputError(f"assembly: coincident particles: {i} and {j} have the same centre "
+                         f"{x[i].tolist()} (remove the duplicate)")
+
+
 def vessel_volume(geometry: dict) -> float:
     """Volume of the specimen [m3]."""
     _, _, radius, half = vessel_of(geometry)
@@ -91,18 +119,52 @@ class Assembly:
     meta: dict = field(default_factory=dict)
 
     def __post_init__(self):
-        self.x = np.ascontiguousarray(self.x, dtype=np.float64)
-        self.r = np.ascontiguousarray(self.r, dtype=np.float64)
-        self.edges = np.ascontiguousarray(self.edges, dtype=np.int64).reshape(-1, 2)
-        n = len(self.r)
-        if self.x.shape != (n, 3):
-            raise InputError(f"assembly: x has shape {self.x.shape}, expected ({n}, 3)")
-        if not (np.all(np.isfinite(self.x)) and np.all(np.isfinite(self.r)) and np.all(self.r > 0)):
-            raise InputError("assembly: positions and radii must be finite, radii > 0")
-        if len(self.edges) and (self.edges.min() < 0 or self.edges.max() >= n
-                                or np.any(self.edges[:, 0] >= self.edges[:, 1])):
-            raise InputError("assembly: edges must be pairs (i, j) with 0 <= i < j < N")
-        vessel_of(self.geometry)  # validates the kind
+        x, r, edges = (np.asarray(a) for a in (self.x, self.r, self.edges))
+        if r.ndim != 1:
+            raise InputError(f"assembly: r has shape {r.shape}, expected (N,)")
+        n = len(r)
+        if x.shape != (n, 3):
+            raise InputError(f"assembly: x has shape {x.shape}, expected ({n}, 3) for {n} radii")
+        if n < 2:
+            raise InputError(f"assembly: {n} particle{'' if n == 1 else 's'}; a specimen needs at least 2")
+        if edges.size == 0:
+            edges = np.zeros((0, 2), np.int64)
+        if edges.ndim != 2 or edges.shape[1] != 2:
+            raise InputError(f"assembly: edges has shape {edges.shape}, expected (M, 2)")
+        if edges.dtype.kind not in "iu":
+            if edges.dtype.kind != "f" or not np.all(np.isfinite(edges)) or np.any(edges != np.round(edges)):
+                raise InputError(f"assembly: edges must be whole particle indices, got dtype {edges.dtype}")
+        for name, a in (("x", x), ("r", r)):
+            if a.dtype.kind not in "iuf":
+                raise InputError(f"assembly: {name} must be numbers, got dtype {a.dtype}")
+        self.x = np.ascontiguousarray(x, dtype=np.float64)
+        self.r = np.ascontiguousarray(r, dtype=np.float64)
+        self.edges = np.ascontiguousarray(edges, dtype=np.int64)
+        bad = ~np.isfinite(self.x).all(axis=1)
+        if bad.any():
+            raise InputError(f"assembly: positions and radii must be finite: x of particle {int(np.argmax(bad))} "
+                             f"is {self.x[int(np.argmax(bad))].tolist()}")
+        bad = ~(np.isfinite(self.r) & (self.r > 0))
+        if bad.any():
+            raise InputError(f"assembly: positions and radii must be finite, radii > 0: r of particle "
+                             f"{int(np.argmax(bad))} is {self.r[int(np.argmax(bad))]!r}")
+        e = self.edges
+        if len(e) and (e.min() < 0 or e.max() >= n or np.any(e[:, 0] >= e[:, 1])):
+            k = int(np.argmax((e.min(axis=1) < 0) | (e.max(axis=1) >= n) | (e[:, 0] >= e[:, 1])))
+            raise InputError(f"assembly: edges must be pairs (i, j) with 0 <= i < j < N = {n}; "
+                             f"edge {k} is {e[k].tolist()}")
+        if len(e):
+            key = e[:, 0] * n + e[:, 1]
+            order = np.argsort(key, kind="stable")
+            twice = np.nonzero(np.diff(key[order]) == 0)[0]
+            if len(twice):
+                k = int(order[twice[0] + 1])
+                raise InputError(f"assembly: duplicate edges: the pair {e[k].tolist()} is bonded twice "
+                                 f"(edges {int(order[twice[0]])} and {k})")
+        _check_separate(self.x, self.r)
+        check_geometry(self.geometry)
+        if not isinstance(self.meta, dict):
+            raise InputError(f"assembly: meta must be a JSON object, got {type(self.meta).__name__}")
 
     @property
     def n_particles(self) -> int:
@@ -165,6 +227,9 @@ class Assembly:
         fmt = str(arrays["format"])
         if fmt != FORMAT:
             raise InputError(f"unsupported assembly format {fmt!r} (this version reads {FORMAT!r})")
+        missing = [k for k in ("x", "r", "edges", "geometry", "meta") if k not in arrays]
+        if missing:
+            raise InputError(f"missing array(s) {', '.join(missing)} of a {FORMAT} file")
         geometry = json.loads(str(arrays["geometry"]))
         meta = json.loads(str(arrays["meta"]))
         return cls(arrays["x"], arrays["r"], arrays["edges"], geometry, meta)
@@ -177,7 +242,9 @@ class Assembly:
         for key in ("seed", "porosity", "dmin", "dmax"):
             if key in arrays:
                 meta[key] = arrays[key].item()
-        edges = np.sort(np.asarray(arrays["edges"], dtype=np.int64), axis=1)
+        edges = np.asarray(arrays["edges"])
+        if edges.ndim == 2 and edges.shape[1] == 2:
+            edges = np.sort(edges, axis=1)
         return cls(arrays["x"], arrays["r"], edges, geometry, meta)
 
 
