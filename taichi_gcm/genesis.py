@@ -322,6 +322,12 @@ def run_genesis_cli(assembly: str, seed: int | None = None, no_cache: bool = Fal
     (taichi-gcm or YADE peer). ``seed`` overrides the file's seed. InputError propagates
     (the CLI maps it to exit code 2). Returns 0.
     """
+    if out:                                          # before genesis, which may take minutes
+        from .outpaths import out_problem
+        why = out_problem(out, "file") or (None if str(out).endswith(".npz") else
+                                           "must name a .npz file (an assembly is read back by its suffix)")
+        if why is not None:
+            raise InputError(f"--out {out}: {why}")
     if str(assembly).endswith(".npz"):
         if seed is not None:
             raise InputError(f"--seed does not apply to an existing assembly file ({assembly})")
