@@ -147,10 +147,84 @@ def load_latest(ckpt_dir) -> tuple[Checkpoint, list[str]]:
     skipped = []
     for _, path in files:
         try:
-            return read(path), skipped
+            ckpt = read(path)
+            validate(ckpt)
+            return ckpt, skipped
         except CheckpointError as exc:
             skipped.append(str(exc))
     raise CheckpointError(f"{ckpt_dir}: no usable checkpoint: " + "; ".join(skipped))
+
+
+_RECIPE_KEYS = {"test": str, "material": dict, "scene": dict, "load": dict, "label": dict, "geometry": dict}
+_SOLVER_KEYS = ("step", "rebuilds", "overruns", "sync_every")
+
+
+def validate(ckpt: Checkpoint) -> Checkpoint:
+    """Check everything a resume reads from ``ckpt`` (keys, types, array names, dtypes and
+    shapes, the stored assembly) before the run directory is touched; CheckpointError
+    ("incomplete checkpoint: ...") naming the file otherwise. A checksum proves the bytes
+    are the ones written, not that the writer wrote all a resume needs."""
+    from .assembly import Assembly
+    from .protocol import _Driver
+    from .runio import HISTORY_COLUMNS
+
+    def bad(why):
+        return CheckpointError(f"{ckpt.path}: incomplete checkpoint: {why}")
+
+    def whole(where, value, lo=0):
+        if isinstance(value, bool) or not isinstance(value, int) or value < lo:
+            raise bad(f"{where} must be a whole number >= {lo}, got {value!r}")
+
+    meta, arrays = ckpt.meta, ckpt.arrays
+    for key, kind in (("step", int), ("every", int), ("recipe", dict), ("model_digest", dict), ("solver", dict),
+                      ("driver", dict), ("history", list)):
+        if key not in meta:
+            raise bad(f"meta lacks {key!r}")
+        if not isinstance(meta[key], kind) or isinstance(meta[key], bool):
+            raise bad(f"meta {key!r} must be a {kind.__name__}, got {type(meta[key]).__name__}")
+    whole("meta 'step'", meta["step"])
+    whole("meta 'every'", meta["every"], 1)
+    recipe = meta["recipe"]
+    for key, kind in _RECIPE_KEYS.items():
+        if not isinstance(recipe.get(key), kind):
+            raise bad(f"recipe {key!r} missing or not a {kind.__name__}")
+    solver = meta["solver"]
+    for key in _SOLVER_KEYS:
+        whole(f"solver {key!r}", solver.get(key), 1 if key == "sync_every" else 0)
+    if solver["step"] != meta["step"]:
+        raise bad(f"solver step {solver['step']} differs from the checkpoint's step {meta['step']}")
+    layout = solver.get("state_layout")
+    if not isinstance(layout, dict) or not layout:
+        raise bad("solver 'state_layout' missing or empty")
+    for name in layout:
+        a = arrays.get(f"state/{name}")
+        if a is None:
+            raise bad(f"array 'state/{name}' missing")
+        if a.dtype not in _TI_DTYPES:
+            raise bad(f"array 'state/{name}' has unsupported dtype {a.dtype}")
+    rec = arrays.get("solver/reconstructed")
+    if rec is None or rec.dtype != CRACK_DTYPE:
+        raise bad("array 'solver/reconstructed' missing or of another dtype")
+    missing = [k for k in _Driver.SCALARS if k not in meta["driver"]]
+    if missing:
+        raise bad(f"driver lacks {', '.join(map(repr, missing))}")
+    for k in meta.get("driver_arrays", []):
+        if f"driver/{k}" not in arrays:
+            raise bad(f"array 'driver/{k}' missing")
+    for i, row in enumerate(meta["history"]):
+        if not isinstance(row, list) or len(row) != len(HISTORY_COLUMNS) or not all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) for v in row):
+            raise bad(f"history row {i} is not {len(HISTORY_COLUMNS)} numbers")
+    if not isinstance(meta.get("elapsed_s", 0.0), (int, float)):
+        raise bad("meta 'elapsed_s' is not a number")
+    names = [f"assembly/{k}" for k in ("x", "r", "edges")]
+    if any(k not in arrays for k in names):
+        raise bad(f"array(s) {', '.join(k for k in names if k not in arrays)} missing")
+    try:
+        Assembly(*(arrays[k] for k in names), recipe["geometry"])
+    except InputError as exc:
+        raise bad(f"stored {exc}") from None
+    return ckpt
 
 
 def clear(ckpt_dir, temporaries_only: bool = False) -> None:
