@@ -11,8 +11,10 @@ or ``load_displacement.png``, ``crack_counts.png``, ``crack_growth.gif`` (and
 ``crack_growth.mp4`` when imageio-ffmpeg is installed), ``vtk/crack_growth.pvd``.
 
 Bad input raises a ``render.errors.RenderInputError`` (a ``FileNotFoundError`` or
-``ValueError``) naming the file or argument; the main CLI maps it to exit code 2.
-Argparse lives here and nowhere else in ``render``.
+``ValueError``) naming the file or argument; the main CLI maps it to exit code 2. Every
+argument and every run file the requested outputs read is checked, and ``--out`` too,
+before anything is drawn or any directory made. Argparse lives here and nowhere else in
+``render``.
 """
 
 from __future__ import annotations
@@ -21,16 +23,71 @@ import argparse
 from pathlib import Path
 
 from .errors import RenderArgumentError
-from .run_io import require_run_dir
+from .run_io import (list_snapshots, load_cracks, load_history, load_particles, load_result, load_snapshot,
+                     require_run_dir)
 from .scene import VIEWS
+
+SIZE_PX = (16, 8192)          # each side of an image, px
+MAX_FRAMES = 1000             # animation frames (every frame is held in memory)
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that raises RenderArgumentError (one line) instead of printing usage and exiting."""
+
+    def error(self, message):
+        raise RenderArgumentError(message)
 
 
 def parse_size(text: str) -> tuple[int, int]:
-    """``"WIDTHxHEIGHT"`` -> (width, height) px; ``RenderArgumentError`` if malformed."""
+    """``"WIDTHxHEIGHT"`` -> (width, height) px, each in SIZE_PX; ``RenderArgumentError`` otherwise."""
     parts = text.lower().split("x")
     if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
         raise RenderArgumentError(f"--size must look like 1200x900, got {text!r}")
-    return int(parts[0]), int(parts[1])
+    width, height = int(parts[0]), int(parts[1])
+    lo, hi = SIZE_PX
+    if not (lo <= width <= hi and lo <= height <= hi):
+        raise RenderArgumentError(f"--size {text}: width and height must be in [{lo}, {hi}] px")
+    return width, height
+
+
+def parse_frames(frames: int) -> int:
+    """The animation frame count if it is in [2, MAX_FRAMES]; ``RenderArgumentError`` otherwise."""
+    if not 2 <= frames <= MAX_FRAMES:
+        raise RenderArgumentError(f"--frames must be in [2, {MAX_FRAMES}], got {frames}")
+    return frames
+
+
+def parse_until(text: str | None):
+    """None, ``"peak"`` or a step number >= 0 (int); ``RenderArgumentError`` otherwise."""
+    if text is None or text == "peak":
+        return text
+    if text.strip().isdigit():
+        return int(text)
+    raise RenderArgumentError(f"--until must be 'peak' or a step number >= 0, got {text!r}")
+
+
+def check_out_dir(out_dir) -> Path:
+    """``out_dir`` as a Path if a directory can be written there (taichi_gcm.outpaths)."""
+    from taichi_gcm.outpaths import out_problem
+    why = out_problem(out_dir, "dir")
+    if why is not None:
+        raise RenderArgumentError(f"--out {str(out_dir)!r}: {why}" if not str(out_dir).strip()
+                                  else f"--out {out_dir}: {why}")
+    return Path(out_dir)
+
+
+def check_run_files(run_dir: Path, views, plots: bool, animate: bool, vtk: bool, until) -> None:
+    """Read and check every run file the requested outputs need (a RenderInputError
+    naming the file otherwise), so nothing is drawn from a run that cannot be drawn."""
+    load_result(run_dir)
+    if views or animate:
+        load_cracks(run_dir)
+    if plots or animate or (views and until == "peak"):
+        load_history(run_dir)
+    if vtk:
+        final = load_particles(run_dir)
+        for _, path in list_snapshots(run_dir):
+            load_snapshot(path, n_bonds=final["bonds"].shape[0], n_particles=final["x"].shape[0])
 
 
 def parse_views(text: str) -> list[str]:
@@ -45,7 +102,7 @@ def parse_views(text: str) -> list[str]:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``taichi-gcm render``."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="taichi-gcm render",
         description="Render crack maps, plots, a crack-growth animation and ParaView files of a run "
                     "directory (off-screen). With no output flag: all crack views and the plots.")
@@ -69,13 +126,16 @@ def main(argv: list[str]) -> int:
     Prints one line per written file.
     """
     args = build_parser().parse_args(argv)
-    run_dir = require_run_dir(args.run_dir)
-    out_dir = Path(args.out) if args.out else run_dir
     size = parse_size(args.size)
-    views = parse_views(args.views) if args.views else None
+    views = parse_views(args.views) if args.views is not None else None
+    until = parse_until(args.until)
+    frames = parse_frames(args.frames)
+    run_dir = require_run_dir(args.run_dir)
     nothing_chosen = views is None and not (args.plots or args.animate or args.vtk)
     if nothing_chosen:
         views, args.plots = list(VIEWS), True
+    check_run_files(run_dir, views, args.plots, args.animate, args.vtk, until)
+    out_dir = check_out_dir(args.out if args.out is not None else run_dir)
 
     from .animate import animate_cracks, mp4_available
     from .crack_map import render_crack_views
@@ -84,15 +144,15 @@ def main(argv: list[str]) -> int:
 
     written: list[Path] = []
     if views:
-        written += render_crack_views(run_dir, out_dir, views=views, size=size, until=args.until)
+        written += render_crack_views(run_dir, out_dir, views=views, size=size, until=until)
     if args.plots:
         written += plot_run(run_dir, out_dir)
     if args.animate:
         anim_size = (size[0], max(16, size[0] // 2))
-        written.append(animate_cracks(run_dir, out_dir / "crack_growth.gif", frames=args.frames,
+        written.append(animate_cracks(run_dir, out_dir / "crack_growth.gif", frames=frames,
                                       size=anim_size))
         if mp4_available():
-            written.append(animate_cracks(run_dir, out_dir / "crack_growth.mp4", frames=args.frames,
+            written.append(animate_cracks(run_dir, out_dir / "crack_growth.mp4", frames=frames,
                                           size=anim_size))
     if args.vtk:
         written.append(write_vtk(run_dir, out_dir / "vtk"))

@@ -172,18 +172,25 @@ def _read_csv(path: Path, columns: tuple[str, ...], text_columns: tuple[str, ...
     Columns may come in any order; extra columns are ignored; a missing column is an error.
     """
     try:
-        with path.open() as fh:
-            header = fh.readline().strip()
+        text = path.read_text()
     except UnicodeDecodeError:
         raise RunFileError(f"{path}: not a text CSV file") from None
+    except OSError as exc:
+        raise RunFileError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    all_lines = text.splitlines(keepends=True)
+    if not text.strip():
+        raise RunFileError(f"{path}: the file is empty (not even a header line)")
+    header = all_lines[0].strip()
     names = [h.strip() for h in header.split(",")]
     missing = [c for c in columns if c not in names]
     if missing:
         raise RunFileError(f"{path}: header lacks column(s) {', '.join(missing)} (header: {header!r})")
+    if not text.endswith("\n"):                    # taichi-gcm ends every row with a line end
+        raise RunFileError(f"{path}: the last line (line {len(all_lines)}) has no line end: the file was "
+                           "cut mid-row")
     dtype = [(n, "U16" if n in text_columns else "f8") for n in names]
     try:
-        with path.open() as fh:
-            lines = [ln for ln in fh.readlines()[1:] if ln.strip()]
+        lines = [ln for ln in all_lines[1:] if ln.strip()]
         if not lines:
             table = np.zeros(0, dtype=dtype)
         else:
