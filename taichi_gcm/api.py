@@ -157,9 +157,11 @@ class LabResult:
 
     def crack_map(self, out_png=None, view: str = "iso", until=None, size=(1200, 900)) -> Path:
         """Render a crack map (taichi_gcm.render.render_crack_map; ``until`` None, "peak" or
-        a step) to ``out_png`` (default run_dir/crack_<view>.png)."""
+        a step) to ``out_png`` (default run_dir/crack_<view>.png, crack_<view>_peak.png,
+        crack_<view>_step<STEP>.png, the names of ``taichi-gcm render``)."""
         from taichi_gcm.render import render_crack_map
-        out_png = self.run_dir / f"crack_{view}.png" if out_png is None else out_png
+        suffix = "" if until is None else "_peak" if until == "peak" else f"_step{until}"
+        out_png = self.run_dir / f"crack_{view}{suffix}.png" if out_png is None else out_png
         return render_crack_map(self.run_dir, out_png, view=view, size=size, until=until)
 
     def plot_stress_strain(self, out_png=None) -> Path:

@@ -222,3 +222,24 @@ def test_pvd_series_of_a_run_with_snapshots(tiny, tmp_path):
         counts.append(cloud.n_points)
     assert np.all(np.diff(counts) >= 0) and counts[0] == 0 and counts[-1] == res.cracks
     assert len(set(counts)) > 2                                   # the series shows the cracks grow
+
+
+def test_a_resumed_run_takes_the_same_snapshots(tiny, tmp_path):
+    """Stopped after its checkpoint at step 300 (the later files removed, as after a kill),
+    the run resumes and writes the snapshots it had not written yet, the same arrays."""
+    from taichi_gcm.labrun import resume_run
+    run = tmp_path / "run"
+    taichi_gcm.run_test("uniaxial", assembly="tiny", out=run, render=False, checkpoint_every=300,
+                        snapshot_every=100, **dict(SHORT, max_steps=600))
+    before = {}
+    for step in (400, 500, 600):
+        path = run / "snapshots" / f"step_{step:08d}.npz"
+        with np.load(path) as data:
+            before[step] = {k: data[k] for k in data.files}
+        path.unlink()
+    (run / "result.json").unlink()
+    resume_run(run)
+    for step, arrays in before.items():
+        with np.load(run / "snapshots" / f"step_{step:08d}.npz") as data:
+            for key, value in arrays.items():
+                np.testing.assert_array_equal(data[key], value)
