@@ -8,6 +8,7 @@ from pathlib import Path
 
 from .assembly import Assembly
 from .errors import InputError
+from .layouts import MAX_POINTS_PER_BOND
 from .materials import SET_ASSEMBLY, Material, parameter_set
 from .protocol import LoadSettings, run_lab_test
 from .scenes.labtest import SceneSettings, build_scene
@@ -67,7 +68,6 @@ def load_assembly(name: str) -> Assembly:
 # Plausible ranges of the run settings (cross-checks against the material and specimen).
 MAX_STRAIN_CAP = 0.5          # a strain cap is a fraction: 0.02 = 2 %
 MAX_RECORD_EVERY = 1_000_000
-MAX_POINTS_PER_BOND = 256
 CONFINEMENT_STRENGTH_RATIO = 10.0   # confinement above 10 x max(sigma_t, tau) of the bonds
 
 
@@ -111,7 +111,10 @@ def check_request(req: RunRequest, checkpoint_every: int | None = None) -> Check
     if not isinstance(req.params, str) or not req.params:
         raise InputError(f"--params must be a parameter-set name or FILE.toml:SET, got {req.params!r}")
     material = resolve_material(req.params)
-    points = len(parse_layout(req.layout))
+    try:
+        points = len(parse_layout(req.layout))
+    except InputError as exc:
+        raise InputError(f"--layout: {exc}") from None
     if points > MAX_POINTS_PER_BOND:
         raise InputError(f"--layout {req.layout} has {points} points per bond, more than {MAX_POINTS_PER_BOND}")
     _finite_number("--alpha", req.alpha, 0.0, 1.0, hi_open=True, hint=" (local damping coefficient, default 0.7)")
@@ -139,12 +142,13 @@ def check_request(req: RunRequest, checkpoint_every: int | None = None) -> Check
                          f"{material.name} (bond strengths sigma_t {material.sigma_t / 1e6:g}, tau "
                          f"{material.tau / 1e6:g} MPa): at most {CONFINEMENT_STRENGTH_RATIO * strength / 1e6:g} MPa")
     assembly_name = req.assembly or default_assembly(req.test, req.params)
-    geometry = assembly_geometry(assembly_name)
-    if geometry is not None:
-        want = "disc" if req.test == "brazilian" else "cylinder"
-        if geometry["kind"] != want:
-            raise InputError(f"the {req.test} test needs a {want} specimen; {assembly_name} is a {geometry['kind']}")
-        load.validate(req.test, geometry)
+    geometry, n_particles, n_bonds = assembly_size(assembly_name)
+    want = "disc" if req.test == "brazilian" else "cylinder"
+    if geometry["kind"] != want:
+        raise InputError(f"the {req.test} test needs a {want} specimen; {assembly_name} is a {geometry['kind']}")
+    load.validate(req.test, geometry)
+    from .memory import check_scene_memory
+    check_scene_memory(str(assembly_name), n_particles, n_bonds, points, bonds_estimated=not _is_npz(assembly_name))
     return CheckedRequest(req, material, load, str(assembly_name), geometry)
 
 
@@ -159,6 +163,26 @@ def check_snapshot_every(req: RunRequest, snapshot_every: int | None) -> None:
                          f"{req.record_every}: snapshots are taken where the solver synchronises")
 
 
+def _is_npz(name) -> bool:
+    return str(name).endswith(".npz")
+
+
+def assembly_size(name) -> tuple[dict, int, int]:
+    """(geometry, particles, bonds) of a named specimen or specimen file (validated, no
+    genesis; bonds estimated, ``memory.BONDS_PER_PARTICLE_BOUND`` per particle) or of an
+    assembly .npz (read and validated: shapes, values, edges, geometry)."""
+    if _is_npz(name):
+        if not Path(name).is_file():
+            raise InputError(f"assembly file {name} does not exist")
+        assembly = Assembly.load(name)
+        return assembly.geometry, assembly.n_particles, assembly.n_bonds
+    from .memory import BONDS_PER_PARTICLE_BOUND
+    from .specimen import resolve_assembly_spec
+    spec = resolve_assembly_spec(name)
+    n = spec.particle_count()
+    return spec.geometry, n, BONDS_PER_PARTICLE_BOUND * n
+
+
 def assembly_geometry(name) -> dict | None:
     """The specimen geometry of a named specimen or specimen file (validated, no genesis);
     None for an assembly .npz (checked when it is read)."""
@@ -171,13 +195,13 @@ def assembly_geometry(name) -> dict | None:
 
 
 def check_out_dir(out_dir) -> Path:
-    """A run directory that can be written (existing directory or creatable path)."""
+    """A run directory that can be written (existing directory or creatable path; see
+    ``outpaths.out_problem``): InputError naming ``--out`` otherwise."""
+    from .outpaths import out_problem
     out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise InputError(f"--out {out} exists and is not a directory")
-    parent = next((p for p in (out, *out.parents) if p.exists()), None)
-    if parent is not None and not parent.is_dir():
-        raise InputError(f"--out {out}: {parent} is a file, not a directory")
+    why = out_problem(out, "dir")
+    if why is not None:
+        raise InputError(f"--out {out}: {why}")
     return out
 
 
@@ -231,24 +255,34 @@ def resume_run(run_dir, progress: bool = False, say=None) -> dict:
     one. ``say`` receives notes (which checkpoint, which were skipped and why)."""
     from .checkpoint import CKPT_DIR, CheckpointError, Checkpointer, check_model, clear, load_latest
     run_dir = check_resume_dir(run_dir)
-    clear(run_dir / CKPT_DIR, temporaries_only=True)
-    ckpt, skipped = load_latest(run_dir / CKPT_DIR)
-    say = say or (lambda line: None)
-    for why in skipped:
-        say(f"skipped {why}")
-    say(f"resuming from {ckpt.path.name} (step {ckpt.step})")
+    # read and check everything before the run directory is touched or a note printed:
+    # a refused resume leaves history.csv, INTERRUPTED.txt and the checkpoints as they were
+    ckpt, skipped = load_latest(run_dir / CKPT_DIR)      # each candidate validated completely
     try:
         r = ckpt.meta["recipe"]
         material = Material(**r["material"])
         settings = SceneSettings(**r["scene"])
         load = LoadSettings(**r["load"])
+        load.validate(r["test"], r["geometry"])
+        if ckpt.meta["solver"]["sync_every"] != load.record_every:
+            raise CheckpointError(f"{ckpt.path}: written with sync_every {ckpt.meta['solver']['sync_every']}, "
+                                  f"its load settings record every {load.record_every} steps")
         a = ckpt.arrays
         scene = build_scene(r["test"], a["assembly/x"], a["assembly/r"], a["assembly/edges"], r["geometry"],
                             material, settings)
         every = int(ckpt.meta["every"])
+    except CheckpointError:
+        raise
+    except InputError as exc:
+        raise CheckpointError(f"{ckpt.path}: {exc}") from None
     except (KeyError, TypeError, ValueError) as exc:
         raise CheckpointError(f"{ckpt.path}: incomplete checkpoint ({exc!r})") from None
     check_model(scene.model, ckpt)
+    say = say or (lambda line: None)
+    for why in skipped:
+        say(f"skipped {why}")
+    say(f"resuming from {ckpt.path.name} (step {ckpt.step})")
+    clear(run_dir / CKPT_DIR, temporaries_only=True)
     checkpointer = Checkpointer(run_dir / CKPT_DIR, every, r, dict(x=a["assembly/x"], r=a["assembly/r"],
                                                                    edges=a["assembly/edges"]))
     with open(run_dir / CKPT_DIR / "resume.log", "a") as fh:
