@@ -65,6 +65,59 @@ def plan(settings: CampaignSettings) -> list[RunRequest]:
     return runs
 
 
+SCHEDULER_TIMEOUT_S = 5.0     # how long --scheduler may take to accept a connection
+
+
+def check_campaign(settings: CampaignSettings, workers: int = 1, scheduler: str | None = None) -> list[RunRequest]:
+    """Every input of a campaign, before its directory is made or genesis runs: the sets
+    (at least one, each once), the confinements, the worker count (at most 4 x the usable
+    cores, as --threads), each run's request (labrun.check_request) and, with
+    ``scheduler``, that a scheduler answers there. Returns the plan; InputError otherwise."""
+    from .backend import check_threads
+    from .labrun import check_request
+    if not settings.sets:
+        raise InputError("--sets names no parameter set; give e.g. --sets GCM-A1,GCM-B1")
+    twice = sorted({s for s in settings.sets if settings.sets.count(s) > 1})
+    if twice:
+        raise InputError(f"--sets names {', '.join(twice)} more than once")
+    bad = [c for c in settings.confinements_MPa if not (isinstance(c, (int, float)) and math.isfinite(c) and c > 0)]
+    if not settings.confinements_MPa or bad:
+        raise InputError(f"--confinements must be finite confinements > 0 MPa, got "
+                         f"{', '.join(f'{c:g}' for c in settings.confinements_MPa) or 'none'}")
+    check_threads(workers, "--workers")
+    runs = plan(settings)
+    for request in runs:
+        check_request(request)
+    if scheduler is not None:
+        check_scheduler(scheduler)
+    return runs
+
+
+def check_scheduler(address: str) -> None:
+    """A Dask scheduler address (tcp://HOST:PORT or HOST:PORT) where something accepts a
+    connection within SCHEDULER_TIMEOUT_S, and the dask extra installed; InputError
+    naming --scheduler otherwise. Other schemes (tls, inproc, ucx...) are left to Dask."""
+    import importlib.util
+    import socket
+    if importlib.util.find_spec("distributed") is None:
+        raise InputError("--scheduler needs the dask extra: pip install 'taichi-gcm[dask]'")
+    text = str(address).strip()
+    scheme, sep, rest = text.partition("://")
+    if not sep:
+        scheme, rest = "tcp", text
+    if scheme != "tcp":
+        return
+    host, _, port = rest.rpartition(":")
+    host = host.strip("[]")
+    if not host or not port.isdigit() or not 0 < int(port) < 65536:
+        raise InputError(f"--scheduler {address!r}: expected an address such as tcp://HOST:8786")
+    try:
+        socket.create_connection((host, int(port)), timeout=SCHEDULER_TIMEOUT_S).close()
+    except OSError as exc:
+        raise InputError(f"--scheduler {address}: no scheduler answers there "
+                         f"({exc.strerror or exc})") from None
+
+
 def run_dir_name(req: RunRequest) -> str:
     tail = f"-{req.confinement_MPa:g}MPa" if lab_test(req.test).membrane else ""
     return f"{req.params}-{req.test}{tail}"

@@ -61,6 +61,28 @@ def plan(s: StudySettings) -> list[tuple[str, dict]]:
     return rows
 
 
+def check_study(s: StudySettings) -> None:
+    """Every run of the study checked (labrun.check_request) before its directory is made
+    or genesis runs (the runs ``_measure`` makes); at least one rate and one layout."""
+    from .errors import InputError
+    from .labrun import check_request
+    if not s.rates:
+        raise InputError("--rates names no rate multiple; give e.g. --rates 4,2,1")
+    if not s.layouts:
+        raise InputError("--layouts names no layout; give e.g. --layouts 'pcm;gcm5'")
+    seen = set()
+    for _, setting in plan(s):
+        if setting["precision"] != "f64":
+            continue
+        for req in (RunRequest(test="uniaxial", params=s.params, assembly=setting["assembly"],
+                               layout=setting["layout"], rate=UNIAXIAL.rate * setting["rate"], alpha=setting["alpha"]),
+                    RunRequest(test="brazilian", params=s.params, assembly=s.disc, layout=setting["layout"],
+                               rate=BRAZILIAN.rate * setting["rate"], alpha=setting["alpha"])):
+            if req not in seen:
+                seen.add(req)
+                check_request(req)
+
+
 def _measure(s: StudySettings, setting: dict, out: Path) -> dict:
     if setting["precision"] != "f64":
         return dict(supported=False, reason="positions and accumulated point displacements need f64 "
