@@ -146,8 +146,8 @@ def main(argv=None) -> int:
     try:
         args = build_parser().parse_args(argv)
         if args.command is None:
-            build_parser().print_help()
-            return EXIT_USAGE
+            raise InputError("give a command: run, resume, table2, study, stability, cube, genesis or render "
+                             "(taichi-gcm --help lists them)")
         if args.command == "genesis":
             from .genesis import run_genesis_cli
             return run_genesis_cli(args.assembly, seed=args.seed, no_cache=args.no_cache, out=args.out)
@@ -168,6 +168,9 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("taichi-gcm: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except MemoryError:                                      # past the estimate (memory.check_scene_memory)
+        print("taichi-gcm: run failed: out of memory", file=sys.stderr)
+        return EXIT_FAIL
     except GcmError as exc:
         from .protocol import Interrupted
         print(f"taichi-gcm: {'interrupted' if isinstance(exc, Interrupted) else 'run failed'}: {exc}",
@@ -181,7 +184,12 @@ def _render(argv) -> int:
     except ImportError as exc:                               # pragma: no cover
         print(f"taichi-gcm: error: the render layer is not installed ({exc})", file=sys.stderr)
         return EXIT_FAIL
-    return render_main(argv)
+    from taichi_gcm.render.errors import RenderInputError
+    try:
+        return render_main(argv)
+    except RenderInputError as exc:                          # bad input: one line, exit 2, as for the rest
+        print(f"taichi-gcm render: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
 
 
 def _run(args) -> int:
@@ -202,7 +210,9 @@ def _run(args) -> int:
 
 
 def _resume(args) -> int:
+    from .backend import check_threads
     from .labrun import check_resume_dir, resume_run
+    check_threads(args.threads)
     out = check_resume_dir(args.run_dir)
     from .backend import init
     init(arch=args.arch, threads=args.threads)
@@ -234,10 +244,9 @@ def _table2(args) -> int:
     settings = CampaignSettings(sets=tuple(s.strip() for s in args.sets.split(",") if s.strip()),
                                 confinements_MPa=confinements, assembly=args.assembly, disc=args.disc,
                                 layout=args.layout, rate=args.rate, brazilian_rate=args.brazilian_rate)
-    from .campaign import plan
-    from .labrun import check_out_dir, check_request
-    for request in plan(settings):                          # every run's inputs, before the first starts
-        check_request(request)
+    from .campaign import check_campaign
+    from .labrun import check_out_dir
+    check_campaign(settings, args.workers, args.scheduler)  # every run's inputs, before the first starts
     check_out_dir(args.out)
     table = run_campaign(settings, args.out, workers=args.workers, scheduler=args.scheduler)
     try:
@@ -263,6 +272,10 @@ def _study(args) -> int:
                           rates=(4.0, 2.0, 1.0), layouts=("pcm", "gcm5"), alphas=(0.7,),
                           reference=dict(rate=0.5, layout="gcm5"))
     s = _study_overrides(s, args)
+    from .labrun import check_out_dir
+    from .study import check_study
+    check_study(s)                                          # every run's inputs, before --out is made
+    check_out_dir(args.out)
     study = run_study(s, args.out)
     try:
         from taichi_gcm.render.study_plot import plot_study
@@ -277,7 +290,13 @@ def _study_overrides(s, args):
     """The study's knob values from --rates/--layouts/--alphas/--base-rate/--reference."""
     from dataclasses import replace
 
-    from .layouts import parse_layout
+    from .layouts import parse_layout as parse
+
+    def parse_layout(text, flag="--layouts"):
+        try:
+            return parse(text)
+        except InputError as exc:
+            raise InputError(f"{flag}: {exc}") from None
 
     def numbers(text, flag):
         try:
@@ -303,14 +322,20 @@ def _study_overrides(s, args):
         over["base_rate"] = args.base_rate
     if args.reference is not None:
         rate, _, layout = args.reference.partition(":")
-        parse_layout(layout)
+        parse_layout(layout, "--reference")
         over["reference"] = dict(rate=numbers(rate, "--reference")[0], layout=layout)
     return replace(s, **over)
 
 
 def _stability(args) -> int:
     from .stability import run_suite, table
+    from .labrun import check_out_dir
+    from .stability import CASES
     cases = [c.strip() for c in args.cases.split(",") if c.strip()]
+    unknown = [c for c in cases if c not in CASES]
+    if unknown or (args.cases.strip() and not cases):
+        raise InputError(f"--cases: unknown case(s) {', '.join(unknown) or '(none named)'}; known: {', '.join(CASES)}")
+    check_out_dir(args.out)
     rows = run_suite(cases, size=args.size, out_dir=args.out,
                      echo=lambda r: print(table([r]).splitlines()[1], flush=True))
     print(table(rows))
@@ -320,8 +345,10 @@ def _stability(args) -> int:
 
 def _cube(args) -> int:
     from .labrun import resolve_material
-    from .scenes.cube import run_cube_compression
-    res = run_cube_compression(resolve_material(args.params), n_side=args.n_side, steps=args.steps,
+    from .scenes.cube import check_cube, run_cube_compression
+    material = resolve_material(args.params)
+    check_cube(args.n_side, args.layout, args.out)
+    res = run_cube_compression(material, n_side=args.n_side, steps=args.steps,
                                rate=args.rate, layout=args.layout, out_dir=args.out)
     print(f"cube {args.n_side}^3: {res['n_particles']} particles, {res['n_bonds']} bonds, {res['steps']} steps, "
           f"apparent modulus {res['apparent_modulus_GPa']:.4g} GPa, final stress {res['final_stress_MPa']:.4g} MPa"
