@@ -233,7 +233,7 @@ def load_cracks(run_dir: str | Path) -> Cracks:
         mode[mode_text == name] = i
     if np.any(mode < 0):
         bad = mode_text[mode < 0][0]
-        raise RunFileError(f"{path}: mode must be tension or shear, got {bad!r}")
+        raise RunFileError(f"{path}: mode must be tension or shear, got {str(bad)!r}")
     normal = np.stack([table["nx"], table["ny"], table["nz"]], axis=1)
     norm = np.linalg.norm(normal, axis=1)
     if np.any(norm < 1e-12):

@@ -147,7 +147,7 @@ class Assembly:
         bad = ~(np.isfinite(self.r) & (self.r > 0))
         if bad.any():
             raise InputError(f"assembly: positions and radii must be finite, radii > 0: r of particle "
-                             f"{int(np.argmax(bad))} is {self.r[int(np.argmax(bad))]!r}")
+                             f"{int(np.argmax(bad))} is {float(self.r[int(np.argmax(bad))])!r}")
         e = self.edges
         if len(e) and (e.min() < 0 or e.max() >= n or np.any(e[:, 0] >= e[:, 1])):
             k = int(np.argmax((e.min(axis=1) < 0) | (e.max(axis=1) >= n) | (e[:, 0] >= e[:, 1])))

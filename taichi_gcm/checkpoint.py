@@ -181,7 +181,7 @@ def validate(ckpt: Checkpoint) -> Checkpoint:
         if key not in meta:
             raise bad(f"meta lacks {key!r}")
         if not isinstance(meta[key], kind) or isinstance(meta[key], bool):
-            raise bad(f"meta {key!r} must be a {kind.__name__}, got {type(meta[key]).__name__}")
+            raise bad(f"meta {key!r} must be of type {kind.__name__}, got {type(meta[key]).__name__}")
     whole("meta 'step'", meta["step"])
     whole("meta 'every'", meta["every"], 1)
     recipe = meta["recipe"]
