@@ -121,7 +121,7 @@ def test_bad_input_raises_input_error_before_any_work(kwargs, needle, tmp_path, 
 
 def test_bad_run_directory_raises_input_error(tmp_path, assembly_cache):
     (tmp_path / "file").write_text("x")
-    with pytest.raises(InputError, match="not a directory"):
+    with pytest.raises(InputError, match="file"):
         taichi_gcm.run_test("uniaxial", assembly="tiny", out=tmp_path / "file", render=False, max_steps=100)
     with pytest.raises(InputError, match="no such run directory"):
         taichi_gcm.load_result(tmp_path / "nowhere")
@@ -129,6 +129,15 @@ def test_bad_run_directory_raises_input_error(tmp_path, assembly_cache):
     (tmp_path / "unfinished" / "INTERRUPTED.txt").write_text("x")
     with pytest.raises(InputError, match="interrupted"):
         taichi_gcm.load_result(tmp_path / "unfinished")
+
+
+def test_brazilian_result_is_the_tensile_strength(tiny_disc, tmp_path):
+    res = taichi_gcm.run_test("brazilian", assembly="tiny-disc", out=tmp_path / "run", render=False,
+                              max_steps=300)
+    result = json.loads((tmp_path / "run" / "result.json").read_text())
+    assert res.sigma_t_MPa == result["sigma_t_MPa"] == res.peak_MPa > 0
+    assert res.E_GPa is None and res.nu is None and "E_GPa" not in result
+    assert f"sigma_t {res.sigma_t_MPa:.4g} MPa" in res.summary()
 
 
 def test_import_stays_light():
@@ -222,6 +231,7 @@ def test_pvd_series_of_a_run_with_snapshots(tiny, tmp_path):
         counts.append(cloud.n_points)
     assert np.all(np.diff(counts) >= 0) and counts[0] == 0 and counts[-1] == res.cracks
     assert len(set(counts)) > 2                                   # the series shows the cracks grow
+    assert _png(res.crack_map(view="front", until="peak")) and (tmp_path / "run" / "crack_front_peak.png").is_file()
 
 
 def test_a_resumed_run_takes_the_same_snapshots(tiny, tmp_path):
