@@ -108,6 +108,7 @@ BAD = [
     (dict(assembly="nowhere.npz"), "nowhere.npz"),
     (dict(assembly="tiny-disc"), "cylinder"),
     (dict(confinement_MPa=5.0), "confinement"),
+    (dict(out=3), "out must be"),
 ]
 
 
