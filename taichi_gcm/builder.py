@@ -1,10 +1,8 @@
 """ModelBuilder: a scene assembled on the host with NumPy, then finalized into a Model.
 
-Bond constants follow eq. 19-20 (SPEC §2): ``Rb = min(R_A, R_B)``, ``d0`` the centre
-distance when the bond is made, ``Kn = E_c pi Rb^2 / d0``, ``Ks = eta Kn``,
-``Fnt = sigma_t pi Rb^2``, ``Fs = tau pi Rb^2``. Mass-scaling stiffnesses per bond
-follow eq. 18 and are kept in the bond's constants so the integrator sums them while it
-gathers forces (the scaled masses are then always those of the current stiffness).
+Bond constants come from the material's bond law (laws.BondLaw.constants: eq. 19-20 and
+the eq. 18 mass-scaling stiffnesses, summed per particle at finalize in CSR order so the
+integrator adds only contacts and walls per step). The arrays are those of schema.py.
 """
 from __future__ import annotations
 
@@ -12,12 +10,14 @@ import math
 
 import numpy as np
 
-from . import kernels as K
+from . import schema as K
 from .backend import ensure_init
 from .errors import InputError
+from .features import Features
+from .laws import bond_law_for
 from .layouts import parse_layout
 from .materials import Material
-from .model import DYNAMIC, QUASI_STATIC, Model, to_nd
+from .model import DYNAMIC, QUASI_STATIC, Model, allocate
 
 
 def _finite(name, array):
@@ -196,17 +196,15 @@ class ModelBuilder:
                     wall_x=stack("x"), wall_n=stack("n"), wall_v=stack("v"), wall_e1=stack("e1"),
                     wall_e2=stack("e2"), wall_const=wall_const,
                     wall_kind=np.array([w["kind"] for w in walls], np.int32))
-        import taichi as ti
-        nd = dict(
-            particle_const=to_nd(np.stack([r, mass, inertia, *bond_stiffness_sums(const, incidence, start)], 1),
-                                 ti.f64),
-            particle_kind=to_nd(kind, ti.i32),
-            csr=to_nd(np.concatenate([start, incidence]).astype(np.int32), ti.i32),
-            bond_ab=to_nd(bonds.astype(np.int32) if M else np.zeros((1, 2), np.int32), ti.i32),
-            bond_const=to_nd(const if M else np.zeros((1, K.N_BOND_CONST)), ti.f64),
-            layout=to_nd(lay, ti.f64),
-            wall_geom=to_nd(np.stack([host["wall_n"], host["wall_e1"], host["wall_e2"]], 1), ti.f64, 3),
-            wall_const=to_nd(wall_const, ti.f64),
+        arrays = dict(
+            particle_const=np.stack([r, mass, inertia, *bond_stiffness_sums(const, incidence, start)], 1),
+            particle_kind=kind,
+            csr=np.concatenate([start, incidence]).astype(np.int32),
+            bond_ab=bonds.astype(np.int32) if M else np.zeros((1, 2), np.int32),
+            bond_const=const if M else np.zeros((1, K.N_BOND_CONST)),
+            layout=lay,
+            wall_geom=np.stack([host["wall_n"], host["wall_e1"], host["wall_e2"]], 1),
+            wall_const=wall_const,
         )
         cap = log_capacity or int(min(max(1024, M * P // 32), max(M * P, 1)))
         if contacts and cmat is None:
@@ -216,13 +214,14 @@ class ModelBuilder:
             raise InputError(f"contact search skin must be > 0, got {skin}")
         contact_const = np.array([cmat.E_compression, cmat.eta, cmat.mu, skin]) if cmat else \
             np.array([0.0, 0.0, 0.0, skin])
-        nd["contact_const"] = to_nd(contact_const, ti.f64)
+        arrays["contact_const"] = contact_const
         info = dict(critical_dt=crit, log_capacity=cap, dt_safety=dt_safety, skin=skin)
+        features = Features(n_points=P, bond_law=bond_law_for(material), quasi_static=mode == QUASI_STATIC,
+                            bonds=M > 0, walls=W > 0, external=bool(external_forces), servo=bool(servo),
+                            contacts=bool(contacts))
         return Model(mode=mode, dt=step_dt, alpha=float(alpha), max_move=float(max_move),
-                     bilinear=bool(material is not None and material.bilinear),
-                     n_particles=N, n_bonds=M, n_points=P, n_walls=W, layout_name=layout_name,
-                     external_forces=bool(external_forces), servo=bool(servo), contacts=bool(contacts),
-                     host=host, nd=nd, material=material, info=info)
+                     n_particles=N, n_bonds=M, n_points=P, n_walls=W, layout_name=layout_name, features=features,
+                     host=host, nd={k: allocate(k, v) for k, v in arrays.items()}, material=material, info=info)
 
     def _bond_arrays(self, x, r):
         N = len(x)
@@ -249,21 +248,7 @@ class ModelBuilder:
                 raise InputError(f"bond {i} ({a[i]}-{b[i]}): centres coincide (d0 = {d0[i]:.3g} m); "
                                  "remove the duplicate particle")
             n = dvec / d0[:, None]
-            area = np.pi * rb ** 2
-            kn = mat.E_compression * area / d0
-            kn_t = mat.E_tension * area / d0
-            ks = mat.eta * kn
-            knr2 = np.maximum(kn, kn_t) * rb ** 2 * np.sum(lay[:, 2] * (lay[:, 0] ** 2 + lay[:, 1] ** 2))
-            ksr2 = ks * rb ** 2 * np.sum(lay[:, 2] * (lay[:, 0] ** 2 + lay[:, 1] ** 2))
-            d_ac = np.abs(0.5 * (r[a] - r[b] + d0))
-            d_bc = np.abs(d0 - d_ac)
-            c = np.zeros((len(pairs), K.N_BOND_CONST))
-            c[:, K.BC_KN], c[:, K.BC_KN_T], c[:, K.BC_KS] = kn, kn_t, ks
-            c[:, K.BC_FNT], c[:, K.BC_FS] = mat.sigma_t * area, mat.tau * area
-            c[:, K.BC_MU], c[:, K.BC_RB] = mat.mu, rb
-            c[:, K.BC_KT] = 2.0 * (np.maximum(kn, kn_t) + ks)                          # eq. 18
-            c[:, K.BC_KTH_A] = ks * d_ac ** 2 + ks * d_ac * d_bc + 2 * ksr2 + 2 * knr2
-            c[:, K.BC_KTH_B] = ks * d_bc ** 2 + ks * d_ac * d_bc + 2 * ksr2 + 2 * knr2
+            c = bond_law_for(mat).constants(mat, r[a], r[b], d0, lay)
             all_pairs.append(pairs); consts.append(c); ns.append(n)
             ss.append(perpendicular_axes(n, np.random.default_rng(seed)))
         bonds = np.concatenate(all_pairs)

@@ -1,9 +1,10 @@
 """Unbonded particle contacts and the uniform-grid neighbour search (SPEC §2, §3).
 
 Pairs that are not bonded but come into contact (fragments, sliding faces) get a
-frictional point contact: normal force ``Kn * overlap`` with ``Kn = E_c pi Rmin^2 /
-(R_A + R_B)``, incremental shear ``Ks = eta Kn`` rotated with the contact plane, and
-Coulomb's limit ``|Fs| <= mu Fn``. No tension, no moment transfer beyond the lever arm.
+frictional point contact (laws.unbonded_stiffness, laws.unbonded_force): normal force
+``Kn * overlap`` with ``Kn = E_c pi Rmin^2 / (R_A + R_B)``, incremental shear
+``Ks = eta Kn`` rotated with the contact plane, and Coulomb's limit ``|Fs| <= mu Fn``.
+No tension, no moment transfer beyond the lever arm.
 
 Candidate pairs (gap below a skin) come from a uniform grid with a counting sort, built
 in Taichi whenever some particle has moved more than half the skin since the last build
@@ -15,25 +16,11 @@ Shear history is carried across rebuilds by looking each new pair up in the old 
 """
 import taichi as ti
 
-from .fields import (CC_E, CC_ETA, CC_MU, CC_SKIN, CV_F, CV_FS, CV_K, CV_MI, CV_MJ, CV_N, FL_FROZEN,
-                      W_X, W_XREF, WC_HALF1, WC_HALF2, WG_E1, WG_E2, WG_N,
-                      FL_N_CONTACTS, FL_CONTACT_OVERFLOW, P_W, P_X, P_V, P_XREF, PC_R, STORAGES, f64, nd_f, nd_f2, nd_i,
-                      nd_i2, nd_v3_2, vec3)
-
-
-@ti.func
-def rotate_vector(n_old: vec3, n_new: vec3, v: vec3, twist: f64) -> vec3:
-    """Rotate ``v`` by the exact rotation taking unit ``n_old`` to unit ``n_new``
-    (Rodrigues, written without trigonometry), then by ``twist`` radians about ``n_new``."""
-    c = n_old.dot(n_new)
-    k = n_old.cross(n_new)
-    v1 = c * v + k.cross(v) + (k.dot(v) / (1.0 + c)) * k
-    # sin and 1 - cos of the twist: Taylor series for the tiny angles of a step (exact to
-    # round-off below 1e-3 rad; a trigonometric call costs more than a whole point law)
-    sn, omc = twist - twist ** 3 / 6.0, 0.5 * twist ** 2 - twist ** 4 / 24.0
-    if ti.abs(twist) > 1e-3:
-        sn, omc = ti.sin(twist), 1.0 - ti.cos(twist)
-    return v1 + sn * n_new.cross(v1) - omc * (v1 - n_new.dot(v1) * n_new)
+from .fields import STORAGES, f64, nd_f, nd_f2, nd_i, nd_i2, nd_v3_2, vec3
+from .laws import rotate_vector, unbonded_force, unbonded_stiffness
+from .schema import (CC_E, CC_ETA, CC_MU, CC_SKIN, CV_F, CV_FS, CV_K, CV_MI, CV_MJ, CV_N, FL_CONTACT_OVERFLOW,
+                     FL_FROZEN, FL_N_CONTACTS, P_V, P_W, P_X, P_XREF, PC_R, W_X, W_XREF, WC_HALF1, WC_HALF2,
+                     WG_E1, WG_E2, WG_N)
 
 
 @ti.func
@@ -41,7 +28,6 @@ def contact_phase(contact_pair: ti.template(), contact_const: ti.template(), par
                   particle: ti.template(), dt: f64, serial: ti.template(), flags: ti.template(),
                   contact_vec: ti.template()):
     """Per candidate pair: the unbonded contact force on j and the moments on i and j."""
-    pi = 3.141592653589793
     E = contact_const[CC_E]
     eta = contact_const[CC_ETA]
     mu = contact_const[CC_MU]
@@ -65,9 +51,7 @@ def contact_phase(contact_pair: ti.template(), contact_const: ti.template(), par
                 contact_vec[c, row] = zero
         else:
             n = dvec / d
-            rmin = ti.min(ri, rj)
-            kn = E * pi * rmin * rmin / (ri + rj)
-            ks = eta * kn
+            kn, ks = unbonded_stiffness(E, eta, ri, rj)
             xc = xi + (ri - 0.5 * ov) * n
             wi, wj = particle[i, P_W], particle[j, P_W]
             vrel = particle[j, P_V] + wj.cross(xc - xj) - particle[i, P_V] - wi.cross(xc - xi)
@@ -76,11 +60,7 @@ def contact_phase(contact_pair: ti.template(), contact_const: ti.template(), par
             if n_old.norm_sqr() > 0.0:                       # touching before: carry the shear
                 fs = rotate_vector(n_old, n, contact_vec[c, CV_FS], 0.5 * (wi + wj).dot(n) * dt)
                 fs = fs - fs.dot(n) * n
-            fs -= ks * (vrel - vrel.dot(n) * n) * dt
-            fn = kn * ov
-            mag = fs.norm()
-            if mag > mu * fn:
-                fs *= mu * fn / mag
+            fn, fs = unbonded_force(kn, ks, mu, ov, n, fs, vrel, dt)
             F = fn * n + fs
             di, dj = (xc - xi).norm(), (xc - xj).norm()
             contact_vec[c, CV_N] = n

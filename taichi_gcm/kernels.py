@@ -1,21 +1,25 @@
-"""Taichi kernels of one explicit step (paper sections 2.1-2.3, SPEC sections 2-3).
+"""The step kernel of the 3D-GCM engine (paper sections 2.1-2.3, SPEC sections 2-3).
 
-A step is one kernel launch (``advance``) of two phases:
+A step is one kernel launch (``advance``) of three phases:
 
 * ``integrate_phase``: wall reactions (deterministic per-wall sums), then per particle
-  a gather of its bonds' forces through a CSR incidence list (no float atomics, so a run
-  is bit-for-bit repeatable on the CPU), wall contacts, the mass scaling of eqs. 17-18,
-  local non-viscous damping (eqs. 1-3) and the centred-difference update; then the
-  walls move.
+  a gather of its bonds' and contacts' forces through CSR incidence lists (no float
+  atomics, so a run is bit-for-bit repeatable), wall contacts, the mass scaling of eqs.
+  17-18, local non-viscous damping (eqs. 1-3) and the centred-difference update; then the
+  walls move (servo);
+* ``bond_phase``: per bond, the 3D-GCM contact (eqs. 4-13): frame update, local-point
+  kinematics, the bond law (``Features.bond_law``), and the bond's resultant force and the
+  moments on both particles (SPEC §1: moments derived from the point forces);
 * ``contact_phase`` (contacts.py): unbonded frictional contacts of the candidate pairs
   found by the grid search.
-* ``bond_phase``: per bond, the 3D-GCM contact (eqs. 4-13): frame update, local-point
-  kinematics, the point law, and the bond's resultant force and the moments on both
-  particles (SPEC §1: moments derived from the point forces).
 
-Everything is passed as ``ti.ndarray``: one compiled kernel serves every scene. Static
-template flags compile out what a scene does not use (point count, bilinear modulus,
-quasi-static or dynamic masses).
+The laws themselves are in laws.py; this module holds the kinematics, gathers and
+bookkeeping around them. The arrays are declared in schema.py (columns, units). The hot
+arrays arrive as ``ti.ndarray``s (one compiled kernel serves every scene) or as Taichi
+fields (``make_advance(fields.FIELD_HOT)``); the others are always ndarrays. The one
+static template argument, ``features`` (features.Features), compiles out what a scene
+does not use (point count, bond law, quasi-static or dynamic masses, walls, servo,
+unbonded contacts, applied forces). ``step_args`` assembles the arguments by name.
 
 Shear forces are stored in the bond's own in-plane frame ``(s, t)``. The frame is
 rotated every step by the bond's incremental rotation (the exact rotation taking the
@@ -23,76 +27,28 @@ old normal to the new one, then the twist ``((w_A + w_B)/2 . n) dt`` about ``n``
 which is exactly the rotation SPEC §2 prescribes for the stored shear force: keeping
 the components in the rotating frame applies it for free.
 """
+import inspect
 
 import taichi as ti
 
-from .fields import *  # noqa: F401,F403  (array layouts, shared with contacts.py)
-from .fields import vec2, vec3, vec6
+from .schema import *  # noqa: F401,F403  (column constants, declared in schema.py)
 from .contacts import contact_phase
+from .fields import STORAGES, f64, nd_f, nd_f2, nd_i, nd_i2, nd_v3_2, vec2, vec3, vec6
+from .laws import damped_increment, rotate_frame, scaled_mass, servo_speed, wall_contact, wall_overlap
 
-
-@ti.func
-def rotate_frame(n_old: vec3, n_new: vec3, s_old: vec3, twist: f64) -> vec3:
-    """Carry the in-plane axis ``s`` with the bond: the exact rotation taking ``n_old`` to
-    ``n_new`` (for ``s`` normal to ``n_old``, Rodrigues reduces to
-    ``s - (s . n_new) / (1 + c) (n_old + n_new)``, whose result is normal to ``n_new`` for
-    any ``s``, so round-off never accumulates off the plane), then the twist about
-    ``n_new``, then one Newton step of the length (``s (3 - |s|^2) / 2``: the rotation keeps
-    the length, so its error is round-off and the step squares it). Same result as
-    ``rotate_vector`` + re-projection + ``normalized()`` to 1e-15, without the square root and
-    divisions on the bond's dependent chain (x1.15 on the bond phase, docs/performance.md)."""
-    c = n_old.dot(n_new)                       # >= BOND_TURN_COS, checked by the caller
-    s1 = s_old - (s_old.dot(n_new) / (1.0 + c)) * (n_old + n_new)
-    sn, omc = twist - twist ** 3 / 6.0, 0.5 * twist ** 2 - twist ** 4 / 24.0
-    if ti.abs(twist) > 1e-3:
-        sn, omc = ti.sin(twist), 1.0 - ti.cos(twist)
-    s2 = (1.0 - omc) * s1 + sn * n_new.cross(s1)
-    len2 = s2.dot(s2)
-    if ti.abs(len2 - 1.0) > 1e-6:              # not a unit vector to begin with
-        s2 = s2 / ti.sqrt(len2)
-        len2 = 1.0
-    return s2 * (1.5 - 0.5 * len2)
-
-
-@ti.func
-def point_law(U: f64, fs: vec2, state: ti.i32, kn_j: f64, fnt_j: f64, fs_j: f64, mu: f64):
-    """The local-point constitutive law (paper Figure 2, SPEC §2).
-
-    U     : accumulated normal approach [m] (positive = compression); kn_j its stiffness
-    fs    : trial shear force in the bond frame [N]
-    state : POINT_INTACT / POINT_TENSION / POINT_SHEAR before this step
-    Returns (Fn, fs, state, cracked_now). Intact: brittle Mohr-Coulomb with a tension
-    cut-off (tension tested first, a force exactly at strength stays intact); cracked:
-    no tension and Coulomb friction ``|Fs| <= mu Fn``, applied in the step it cracks.
-    """
-    Fn = kn_j * U
-    cracked_now = 0
-    if state == POINT_INTACT:
-        if Fn < -fnt_j:
-            state = POINT_TENSION
-            cracked_now = 1
-        elif fs.norm() > fs_j + mu * ti.max(Fn, 0.0):
-            state = POINT_SHEAR
-            cracked_now = 1
-    if state != POINT_INTACT:
-        Fn = ti.max(Fn, 0.0)
-        limit = mu * Fn
-        if limit <= 0.0:
-            fs = ti.Vector([0.0, 0.0])     # no friction to carry it (also a shear force whose |fs|^2 underflows)
-        else:
-            mag = fs.norm()
-            if mag > limit:
-                fs = fs * (limit / mag)
-    return Fn, fs, state, cracked_now
+# layouts with more points than this run a loop instead of unrolled code (compile time)
+UNROLL_POINTS = 8
+# a bond whose normal turns by more than 60 deg in one step is a blow-up (BLOW_BOND)
+BOND_TURN_COS = 0.5
 
 
 @ti.func
 def bond_point(e, j, layout: ti.template(), R, c0n, c0s, c0t, csn, cst, ctn, cts, n, s, t, x0,
-               dt, step, kn, kn_t, ks, fnt, fsc, mu, bilinear: ti.template(),
+               dt, step, kn, kn_t, ks, fnt, fsc, mu, law: ti.template(),
                point_f: ti.template(), point_int: ti.template(), flags: ti.template(),
                log: ti.template()):
-    """Local point j of bond e: kinematics (eq. 8-10), trial forces (eq. 11-12), the
-    point law, the crack record. Returns its contributions (Fn, Fs_s, Fs_t, t Fn, s Fn,
+    """Local point j of bond e: kinematics (eq. 8-10), trial forces (eq. 11-12), the bond
+    ``law``'s point law, the crack record. Returns its contributions (Fn, Fs_s, Fs_t, t Fn, s Fn,
     s Fs_t - t Fs_s) to the bond's resultant."""
     pa = R * layout[j, 0]
     pb = R * layout[j, 1]
@@ -102,12 +58,9 @@ def bond_point(e, j, layout: ti.template(), R, c0n, c0s, c0t, csn, cst, ctn, cts
     vs = c0s + pb * cts
     vt = c0t + pa * cst
     U = point_f[e, j, PT_U] - vn * dt                           # approach > 0
-    kn_j = wj * kn
-    if ti.static(bilinear):
-        if U < 0.0:
-            kn_j = wj * kn_t
+    kn_j = law.normal_stiffness(U, wj, kn, kn_t)
     fs = vec2(point_f[e, j, PT_FS], point_f[e, j, PT_FT]) - (wj * ks * dt) * vec2(vs, vt)
-    Fn, fs, state, cracked = point_law(U, fs, point_int[e, j, PI_STATE], kn_j, wj * fnt, wj * fsc, mu)
+    Fn, fs, state, cracked = law.point(U, fs, point_int[e, j, PI_STATE], kn_j, wj * fnt, wj * fsc, mu)
     point_f[e, j, PT_U] = U
     point_f[e, j, PT_FS] = fs[0]
     point_f[e, j, PT_FT] = fs[1]
@@ -133,12 +86,12 @@ def bond_point(e, j, layout: ti.template(), R, c0n, c0s, c0t, csn, cst, ctn, cts
 @ti.func
 def bond_phase(bond_ab: ti.template(), bond_const: ti.template(), layout: ti.template(),
                particle_const: ti.template(), particle: ti.template(), dt: f64, step: ti.i32,
-               n_points: ti.template(), bilinear: ti.template(), serial: ti.template(),
-               bond_vec: ti.template(), point_f: ti.template(), point_int: ti.template(),
+               features: ti.template(), bond_vec: ti.template(), point_f: ti.template(), point_int: ti.template(),
                flags: ti.template(), log: ti.template()):
     """Per bond: the 3D-GCM contact. Writes the force on B and the moments on A and on B
     about their centres into ``bond_vec`` [N, N m]; cracks are appended to ``log``."""
-    if ti.static(serial):
+    n_points = ti.static(features.n_points)
+    if ti.static(features.serial):
         ti.loop_config(serialize=True)
     for e in range(bond_ab.shape[0]):
         if flags[FL_FROZEN] != 0:
@@ -191,12 +144,12 @@ def bond_phase(bond_ab: ti.template(), bond_const: ti.template(), layout: ti.tem
         if ti.static(n_points <= UNROLL_POINTS):
             for j in ti.static(range(n_points)):
                 acc += bond_point(e, j, layout, R, c0n, c0s, c0t, csn, cst, ctn, cts, n, s, t, x0,
-                                  dt, step, kn, kn_t, ks, fnt, fsc, mu, bilinear,
+                                  dt, step, kn, kn_t, ks, fnt, fsc, mu, features.bond_law,
                                   point_f, point_int, flags, log)
         else:
             for j in range(n_points):
                 acc += bond_point(e, j, layout, R, c0n, c0s, c0t, csn, cst, ctn, cts, n, s, t, x0,
-                                  dt, step, kn, kn_t, ks, fnt, fsc, mu, bilinear,
+                                  dt, step, kn, kn_t, ks, fnt, fsc, mu, features.bond_law,
                                   point_f, point_int, flags, log)
         sum_fn, sum_fss, sum_fst, sum_bfn, sum_afn, sum_twist = acc[0], acc[1], acc[2], acc[3], acc[4], acc[5]
         F = sum_fn * n + sum_fss * s + sum_fst * t               # eq. 13-14, on B
@@ -208,24 +161,10 @@ def bond_phase(bond_ab: ti.template(), bond_const: ti.template(), layout: ti.tem
 
 
 @ti.func
-def wall_overlap(x: vec3, r: f64, wx: vec3, wn: vec3, e1: vec3, e2: vec3, h1: f64, h2: f64) -> f64:
-    """Overlap [m] of a sphere with a planar wall (0 if apart or off a bounded panel)."""
-    rel = x - wx
-    ov = r - rel.dot(wn)
-    if ov > 0.0:
-        if h1 > 0.0 and ti.abs(rel.dot(e1)) > h1:
-            ov = 0.0
-        if h2 > 0.0 and ti.abs(rel.dot(e2)) > h2:
-            ov = 0.0
-    return ti.max(ov, 0.0)
-
-
-@ti.func
 def wall_sum(w, k0, k1, particle: ti.template(), particle_const: ti.template(), wall: ti.template(),
              wall_geom: ti.template(), wall_const: ti.template(), wall_lists: ti.template()):
     """Normal force [N] and contact stiffness [N/m] of entries k0..k1-1 of wall w's
     candidate list, summed in list (particle index) order."""
-    pi = 3.141592653589793
     n_walls = wall.shape[0]
     total, ksum = 0.0, 0.0
     kmod = wall_const[w, WC_KMOD]
@@ -235,98 +174,110 @@ def wall_sum(w, k0, k1, particle: ti.template(), particle_const: ti.template(), 
                           wall_geom[w, WG_N], wall_geom[w, WG_E1], wall_geom[w, WG_E2],
                           wall_const[w, WC_HALF1], wall_const[w, WC_HALF2])
         if ov > 0.0:
-            kw = kmod * pi * particle_const[i, PC_R]
-            total += kw * ov
+            fn, kw = wall_contact(ov, kmod, particle_const[i, PC_R])
+            total += fn
             ksum += kw
     return total, ksum
 
 
 @ti.func
-def integrate_phase(csr: ti.template(), bond_const: ti.template(), bond_vec: ti.template(),
-                    contact_csr: ti.template(), contact_vec: ti.template(), contact_const: ti.template(),
-                    has_contacts: ti.template(),
-                    particle_const: ti.template(), particle_kind: ti.template(),
-                    wall_geom: ti.template(), wall_const: ti.template(),
-                    dt: f64, alpha: f64, max_move: f64, step: ti.i32,
-                    quasi_static: ti.template(), has_walls: ti.template(), has_external: ti.template(),
-                    has_servo: ti.template(), serial: ti.template(), parallel_walls: ti.template(),
+def wall_reactions(particle: ti.template(), particle_const: ti.template(), wall: ti.template(),
+                   wall_geom: ti.template(), wall_const: ti.template(), wall_lists: ti.template(),
+                   features: ti.template(), wall_load: ti.template()):
+    """Each wall's normal force and contact stiffness, deterministic: each wall sums its
+    particles in index order (serially on the CPU; in WALL_CHUNKS fixed chunks, then the
+    chunks in order, with ``parallel_walls``: the same bits for any thread count, where a
+    GPU would otherwise sum a platen's ~N/16 candidates on one thread)."""
+    n_walls = wall.shape[0]
+    if ti.static(features.parallel_walls):
+        if ti.static(features.serial):
+            ti.loop_config(serialize=True)
+        for w, j in ti.ndrange(n_walls, WALL_CHUNKS):
+            lo, hi = wall_lists[w], wall_lists[w + 1]
+            size = (hi - lo + WALL_CHUNKS - 1) // WALL_CHUNKS
+            start = lo + j * size
+            total, ksum = wall_sum(w, start, ti.min(hi, start + size), particle, particle_const,
+                                   wall, wall_geom, wall_const, wall_lists)
+            wall_load[w, WL_PARTIAL + 2 * j] = total
+            wall_load[w, WL_PARTIAL + 2 * j + 1] = ksum
+        if ti.static(features.serial):
+            ti.loop_config(serialize=True)
+        for w in range(n_walls):
+            total, ksum = 0.0, 0.0
+            for j in range(WALL_CHUNKS):
+                total += wall_load[w, WL_PARTIAL + 2 * j]
+                ksum += wall_load[w, WL_PARTIAL + 2 * j + 1]
+            wall_load[w, WL_FORCE] = total
+            wall_load[w, WL_KSUM] = ksum
+    else:
+        ti.loop_config(serialize=True)
+        for w in range(n_walls):
+            total, ksum = wall_sum(w, wall_lists[w], wall_lists[w + 1], particle, particle_const,
+                                   wall, wall_geom, wall_const, wall_lists)
+            wall_load[w, WL_FORCE] = total
+            wall_load[w, WL_KSUM] = ksum
+
+
+@ti.func
+def gather(i, csr: ti.template(), bond_vec: ti.template(), contact_csr: ti.template(),
+           contact_vec: ti.template(), particle_const: ti.template(), features: ti.template()):
+    """Force [N], moment [N m] and eq. 18 stiffness sums (k_t [N/m], k_theta [N m]) of
+    particle i's bonds and unbonded contacts, in CSR order (no float atomics)."""
+    n_particles = particle_const.shape[0]
+    f = vec3(0.0, 0.0, 0.0)
+    m = vec3(0.0, 0.0, 0.0)
+    # the bonds' eq. 18 stiffness sums are constant: summed once at finalize in this
+    # same CSR order (same bits), so the gather reads only the bonds' forces
+    kt, kth = particle_const[i, PC_KT_BONDS], particle_const[i, PC_KTH_BONDS]
+    for k in range(csr[i], csr[i + 1]):
+        code = csr[n_particles + 1 + k]
+        e = code >> 1
+        if code & 1:
+            f += bond_vec[e, B_F]
+            m += bond_vec[e, B_MB]
+        else:
+            f -= bond_vec[e, B_F]
+            m += bond_vec[e, B_MA]
+    if ti.static(features.contacts):
+        for k in range(contact_csr[i], contact_csr[i + 1]):
+            code = contact_csr[n_particles + 1 + k]
+            c = code >> 1
+            ck = contact_vec[c, CV_K]
+            kt += ck[0]
+            if code & 1:
+                f += contact_vec[c, CV_F]
+                m += contact_vec[c, CV_MJ]
+                kth += ck[2]
+            else:
+                f -= contact_vec[c, CV_F]
+                m += contact_vec[c, CV_MI]
+                kth += ck[1]
+    return f, m, kt, kth
+
+
+@ti.func
+def integrate_phase(csr: ti.template(), bond_vec: ti.template(), contact_csr: ti.template(),
+                    contact_vec: ti.template(), contact_const: ti.template(), particle_const: ti.template(),
+                    particle_kind: ti.template(), wall_geom: ti.template(), wall_const: ti.template(),
+                    dt: f64, alpha: f64, max_move: f64, step: ti.i32, features: ti.template(),
                     particle: ti.template(), wall: ti.template(), flags: ti.template(),
                     wall_load: ti.template(), wall_lists: ti.template()):
-    """Wall reactions, then per particle: gather of its bonds (CSR, fixed order), wall
-    contacts, scaled or real masses, damping and the centred-difference update; then the
-    walls move. ``particle[:, P_F/P_M]`` keep the contact force and moment of the step."""
-    pi = 3.141592653589793
+    """Wall reactions, then per particle: gather, wall contacts, scaled or real masses,
+    damping and the centred-difference update; then the walls move.
+    ``particle[:, P_F/P_M]`` keep the contact force and moment of the step."""
     n_walls = wall.shape[0]
     n_particles = particle.shape[0]
-    # 1. wall reactions, deterministic: each wall sums its particles in index order
-    if ti.static(has_walls):
-        if ti.static(parallel_walls):
-            # fixed chunks of each wall's list summed in parallel, then the chunks in order:
-            # the same bits for any thread count (a GPU would otherwise sum a platen's
-            # ~N/16 candidates on one thread)
-            if ti.static(serial):
-                ti.loop_config(serialize=True)
-            for w, j in ti.ndrange(n_walls, WALL_CHUNKS):
-                lo, hi = wall_lists[w], wall_lists[w + 1]
-                size = (hi - lo + WALL_CHUNKS - 1) // WALL_CHUNKS
-                start = lo + j * size
-                total, ksum = wall_sum(w, start, ti.min(hi, start + size), particle, particle_const,
-                                       wall, wall_geom, wall_const, wall_lists)
-                wall_load[w, WL_PARTIAL + 2 * j] = total
-                wall_load[w, WL_PARTIAL + 2 * j + 1] = ksum
-            if ti.static(serial):
-                ti.loop_config(serialize=True)
-            for w in range(n_walls):
-                total, ksum = 0.0, 0.0
-                for j in range(WALL_CHUNKS):
-                    total += wall_load[w, WL_PARTIAL + 2 * j]
-                    ksum += wall_load[w, WL_PARTIAL + 2 * j + 1]
-                wall_load[w, WL_FORCE] = total
-                wall_load[w, WL_KSUM] = ksum
-        else:
-            ti.loop_config(serialize=True)
-            for w in range(n_walls):
-                total, ksum = wall_sum(w, wall_lists[w], wall_lists[w + 1], particle, particle_const,
-                                       wall, wall_geom, wall_const, wall_lists)
-                wall_load[w, WL_FORCE] = total
-                wall_load[w, WL_KSUM] = ksum
-    # 2. particles
-    if ti.static(serial):
+    if ti.static(features.walls):
+        wall_reactions(particle, particle_const, wall, wall_geom, wall_const, wall_lists, features, wall_load)
+    if ti.static(features.serial):
         ti.loop_config(serialize=True)
     for i in range(n_particles):
         if flags[FL_FROZEN] != 0:
             continue
-        f = vec3(0.0, 0.0, 0.0)
-        m = vec3(0.0, 0.0, 0.0)
-        # the bonds' eq. 18 stiffness sums are constant: summed once at finalize in this
-        # same CSR order (same bits), so the gather reads only the bonds' forces
-        kt, kth = particle_const[i, PC_KT_BONDS], particle_const[i, PC_KTH_BONDS]
-        for k in range(csr[i], csr[i + 1]):
-            code = csr[n_particles + 1 + k]
-            e = code >> 1
-            if code & 1:
-                f += bond_vec[e, B_F]
-                m += bond_vec[e, B_MB]
-            else:
-                f -= bond_vec[e, B_F]
-                m += bond_vec[e, B_MA]
-        if ti.static(has_contacts):
-            for k in range(contact_csr[i], contact_csr[i + 1]):
-                code = contact_csr[n_particles + 1 + k]
-                c = code >> 1
-                ck = contact_vec[c, CV_K]
-                kt += ck[0]
-                if code & 1:
-                    f += contact_vec[c, CV_F]
-                    m += contact_vec[c, CV_MJ]
-                    kth += ck[2]
-                else:
-                    f -= contact_vec[c, CV_F]
-                    m += contact_vec[c, CV_MI]
-                    kth += ck[1]
+        f, m, kt, kth = gather(i, csr, bond_vec, contact_csr, contact_vec, particle_const, features)
         x = particle[i, P_X]
         r = particle_const[i, PC_R]
-        if ti.static(has_walls):
+        if ti.static(features.walls):
             n_cand = (wall_lists.shape[0] - n_walls - n_particles - 2) // 2
             base = n_walls + 1 + n_cand
             for k in range(wall_lists[base + i], wall_lists[base + i + 1]):
@@ -334,35 +285,30 @@ def integrate_phase(csr: ti.template(), bond_const: ti.template(), bond_vec: ti.
                 ov = wall_overlap(x, r, wall[w, W_X], wall_geom[w, WG_N], wall_geom[w, WG_E1],
                                   wall_geom[w, WG_E2], wall_const[w, WC_HALF1], wall_const[w, WC_HALF2])
                 if ov > 0.0:
-                    kw = wall_const[w, WC_KMOD] * pi * r
-                    f += (kw * ov) * wall_geom[w, WG_N]
+                    fn, kw = wall_contact(ov, wall_const[w, WC_KMOD], r)
+                    f += fn * wall_geom[w, WG_N]
                     kt += 2.0 * kw
         particle[i, P_F] = f
         particle[i, P_M] = m
-        if ti.static(has_external):
+        if ti.static(features.external):
             f += particle[i, P_FEXT]
         v = particle[i, P_V]
         om = particle[i, P_W]
         unresisted = 0
         if particle_kind[i] == 0:
             mass, inertia = particle_const[i, PC_MASS], particle_const[i, PC_INERTIA]
-            if ti.static(quasi_static):
-                # eq. 17-18, times (1 + alpha): local damping scales the force by up to
-                # (1 + alpha) when it opposes the velocity, which makes the paper's 0.25
-                # unstable for a stiff pair (docs/engine.md, tests/test_mass_scaling.py)
-                mass = 0.25 * (1.0 + alpha) * kt * dt * dt
-                inertia = 0.25 * (1.0 + alpha) * kth * dt * dt
-                if ti.static(has_external):
+            if ti.static(features.quasi_static):
+                mass = scaled_mass(kt, alpha, dt)
+                inertia = scaled_mass(kth, alpha, dt)
+                if ti.static(features.external):
                     # an applied force on a particle with no bond, contact or wall: there is
                     # no static solution and a zero scaled mass would silently ignore it
                     if kt == 0.0 and particle[i, P_FEXT].norm() > 0.0:
                         unresisted = 1
             if mass > 0.0:
-                for c in ti.static(range(3)):                  # eq. 1-3
-                    v[c] += (f[c] - alpha * ti.abs(f[c]) * ti.math.sign(v[c])) / mass * dt
+                v = damped_increment(f, v, alpha, mass, dt)
             if inertia > 0.0:
-                for c in ti.static(range(3)):
-                    om[c] += (m[c] - alpha * ti.abs(m[c]) * ti.math.sign(om[c])) / inertia * dt
+                om = damped_increment(m, om, alpha, inertia, dt)
         x_new = x + v * dt
         bad = 0
         for c in ti.static(range(3)):
@@ -380,32 +326,33 @@ def integrate_phase(csr: ti.template(), bond_const: ti.template(), bond_vec: ti.
         particle[i, P_V] = v
         particle[i, P_W] = om
         particle[i, P_X] = x_new
-        if ti.static(has_contacts or has_walls):
+        if ti.static(features.contacts or features.walls):
             moved = (x_new - particle[i, P_XREF]).norm()
             half_skin = 0.5 * contact_const[CC_SKIN]
             if moved > half_skin:
                 flags[FL_REBUILD] = 1                           # same value from any thread
                 if moved > 2.0 * half_skin:
                     flags[FL_OVERRUN] = 1
-    # 3. walls move; a detected blow-up freezes the state for inspection
+    move_walls(dt, features, wall_geom, wall_const, contact_const, wall_load, flags, wall)
+
+
+@ti.func
+def move_walls(dt: f64, features: ti.template(), wall_geom: ti.template(), wall_const: ti.template(),
+               contact_const: ti.template(), wall_load: ti.template(), flags: ti.template(),
+               wall: ti.template()):
+    """The walls move (servo-driven ones at ``laws.servo_speed`` along their normal); a
+    detected blow-up freezes the state for inspection."""
     ti.loop_config(serialize=True)
     for _ in range(1):
         if flags[FL_BLOW_STEP] != NO_STEP:
             flags[FL_FROZEN] = 1
-        if ti.static(has_walls):
-            for w in range(n_walls):
-                if ti.static(has_servo):
+        if ti.static(features.walls):
+            for w in range(wall.shape[0]):
+                if ti.static(features.servo):
                     gain = wall_load[w, WL_GAIN]
                     if gain > 0.0:
-                        # servo along the wall's own normal: the step that would close the
-                        # force error through the wall's current contact stiffness, times
-                        # the gain (< 1), so it is stable for any material stiffness
-                        err = wall_load[w, WL_TARGET] - wall_load[w, WL_FORCE]
-                        vmax = wall_const[w, WC_VMAX] / dt          # the limit is per step
-                        vn = vmax * ti.math.sign(err)
-                        ksum = wall_load[w, WL_KSUM]
-                        if ksum > 0.0:
-                            vn = ti.math.clamp(gain * err / (ksum * dt), -vmax, vmax)
+                        vn = servo_speed(wall_load[w, WL_TARGET], wall_load[w, WL_FORCE], wall_load[w, WL_KSUM],
+                                         gain, wall_const[w, WC_VMAX], dt)
                         wall[w, W_V] = vn * wall_geom[w, WG_N]
                 wall[w, W_X] += wall[w, W_V] * dt
                 if (wall[w, W_X] - wall[w, W_XREF]).norm() > 0.5 * contact_const[CC_SKIN]:
@@ -413,20 +360,16 @@ def integrate_phase(csr: ti.template(), bond_const: ti.template(), bond_vec: ti.
 
 
 def make_advance(hot):
-    """The step kernel with the hot arrays (fields.HOT_MODEL, HOT_STATE) annotated by
+    """The step kernel with the hot arrays (schema.HOT_MODEL, HOT_STATE) annotated by
     ``hot`` (fields.ND_HOT: ndarrays, compiled once; fields.FIELD_HOT: Taichi fields,
-    compiled per scene)."""
+    compiled per set of field shapes)."""
 
     @ti.kernel
     def advance(
             # model (inputs)
             bond_ab: hot.i2, bond_const: hot.f2, layout: hot.f2, particle_const: hot.f2,
             particle_kind: hot.i, csr: hot.i, wall_geom: nd_v3_2, wall_const: nd_f2, contact_const: nd_f,
-            dt: f64, alpha: f64, max_move: f64, step: ti.i32,
-            n_points: ti.template(), bilinear: ti.template(), quasi_static: ti.template(),
-            has_bonds: ti.template(), has_walls: ti.template(), has_external: ti.template(),
-            has_servo: ti.template(), has_contacts: ti.template(), serial: ti.template(),
-            parallel_walls: ti.template(),
+            dt: f64, alpha: f64, max_move: f64, step: ti.i32, features: ti.template(),
             # state (read and written)
             particle: hot.v3_2, bond_vec: hot.v3_2, point_f: hot.f3, point_int: hot.i3,
             wall: nd_v3_2, wall_load: nd_f2, flags: nd_i, log: nd_f2,
@@ -435,19 +378,25 @@ def make_advance(hot):
         forces computed at the end of the previous step, wall contacts now), move the walls,
         then compute the bond forces of the new configuration from the velocities that moved
         the particles there (so a bond's increments always match the motion exactly).
-        ``serial`` runs every loop on one thread (small scenes: a parallel loop costs ~0.1 ms
-        to dispatch here, more than a few thousand bonds take to compute)."""
-        integrate_phase(csr, bond_const, bond_vec, contact_csr, contact_vec, contact_const, has_contacts,
-                        particle_const, particle_kind, wall_geom, wall_const,
-                        dt, alpha, max_move, step, quasi_static, has_walls, has_external, has_servo,
-                        serial, parallel_walls, particle, wall, flags, wall_load, wall_lists)
-        if ti.static(has_bonds):
-            bond_phase(bond_ab, bond_const, layout, particle_const, particle, dt, step + 1, n_points,
-                       bilinear, serial, bond_vec, point_f, point_int, flags, log)
-        if ti.static(has_contacts):
-            contact_phase(contact_pair, contact_const, particle_const, particle, dt, serial, flags, contact_vec)
+        ``features.serial`` runs every loop on one thread (small scenes: a parallel loop
+        costs ~0.1 ms to dispatch here, more than a few thousand bonds take to compute)."""
+        integrate_phase(csr, bond_vec, contact_csr, contact_vec, contact_const, particle_const, particle_kind,
+                        wall_geom, wall_const, dt, alpha, max_move, step, features,
+                        particle, wall, flags, wall_load, wall_lists)
+        if ti.static(features.bonds):
+            bond_phase(bond_ab, bond_const, layout, particle_const, particle, dt, step + 1, features,
+                       bond_vec, point_f, point_int, flags, log)
+        if ti.static(features.contacts):
+            contact_phase(contact_pair, contact_const, particle_const, particle, dt, features.serial, flags,
+                          contact_vec)
     return advance
 
 
 ADVANCE = {name: make_advance(hot) for name, hot in STORAGES.items()}
-advance = ADVANCE["ndarray"]
+ADVANCE_PARAMS = tuple(inspect.signature(ADVANCE["ndarray"]).parameters)
+
+
+def step_args(named: dict) -> list:
+    """The step kernel's arguments, in its order, from ``named`` (every parameter by name:
+    the Model's and State's arrays, dt, alpha, max_move, step, features)."""
+    return [named[name] for name in ADVANCE_PARAMS]

@@ -13,7 +13,7 @@ import os
 
 import numpy as np
 
-from . import kernels as K
+from . import schema as K
 from .builder import ModelBuilder
 from .materials import parameter_set
 from .model import QUASI_STATIC

@@ -1,7 +1,10 @@
 """Model (immutable scene data) and State (per-step data) of a bonded-particle scene.
 
-Both hold ``ti.ndarray``s with host-side NumPy twins where the host needs them. Shapes
-use N particles, M bonds, P local points per bond, W walls. SI units throughout.
+Both hold ``ti.ndarray``s (declared in schema.py: shapes, columns, units) with host-side
+NumPy twins where the host needs them. Shapes use N particles, M bonds, P local points
+per bond, W walls. SI units throughout. A Model is frozen: a Solver that wants its hot
+arrays in Taichi fields keeps its own view of them (``Solver.model_arrays``); only the
+State, the run's data, changes during a run.
 """
 from __future__ import annotations
 
@@ -11,7 +14,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import taichi as ti
 
-from . import kernels as K
+from . import schema as K
+from .features import Features
+from .fields import TI_DTYPES
 
 QUASI_STATIC, DYNAMIC = "quasi-static", "dynamic"
 
@@ -91,33 +96,28 @@ def _place_fields(arrays: dict, host: dict, soa: bool) -> dict:
     return fields
 
 
-@dataclass
+@dataclass(frozen=True)
 class Model:
     """Immutable data of a scene, built by ``ModelBuilder.finalize``.
 
-    ``nd`` holds: particle_const (N,5) radius [m], real mass [kg], moment of inertia
-    [kg m2] (masses are used in dynamic mode); particle_kind (N,) 0 free / 1 prescribed
-    velocity; csr (N+1+2M,) each particle's bonds: offsets then codes 2*bond + side
-    (side 1 = the bond's B particle); bond_ab (M,2); bond_const (M, kernels.N_BOND_CONST)
-    [N/m, N, m]; layout (P,3); wall_geom (W,3) vec3 inward normal and panel axes;
-    wall_const (W,3) stiffness modulus [Pa] and panel half extents [m].
+    ``nd`` holds the model arrays of schema.py (owner "model"): particle_const,
+    particle_kind, csr, bond_ab, bond_const, layout, wall_geom, wall_const, contact_const,
+    as ``ti.ndarray``s; ``host`` their NumPy sources and the scene's inputs (x0, r, kind,
+    bonds, bond_const, layout, walls, ...). ``features`` is what the kernels compile in.
     """
 
     mode: str
     dt: float
     alpha: float
     max_move: float
-    bilinear: bool
     n_particles: int
     n_bonds: int
     n_points: int
     n_walls: int
     layout_name: str
-    external_forces: bool
-    servo: bool
-    contacts: bool
+    features: Features
     host: dict                      # NumPy copies: x0, r, kind, bonds, d0, rb, walls, ...
-    nd: dict                        # ti.ndarrays by field name
+    nd: dict                        # ti.ndarrays by array name (schema.py)
     material: object = None
     info: dict = field(default_factory=dict)
 
@@ -129,9 +129,36 @@ class Model:
     def quasi_static(self) -> bool:
         return self.mode == QUASI_STATIC
 
+    @property
+    def bilinear(self) -> bool:
+        return self.features.bilinear
+
+    @property
+    def external_forces(self) -> bool:
+        return self.features.external
+
+    @property
+    def servo(self) -> bool:
+        return self.features.servo
+
+    @property
+    def contacts(self) -> bool:
+        return self.features.contacts
+
+    @property
+    def sizes(self) -> dict:
+        """The schema sizes of the scene (no bonds or walls: one-row placeholders)."""
+        return dict(N=self.n_particles, M=max(self.n_bonds, 1), P=self.n_points, W=max(self.n_walls, 1))
+
     def memory_bytes(self) -> dict:
         """Bytes allocated per Model array."""
         return {k: nbytes(v) for k, v in self.nd.items()}
+
+
+def allocate(name: str, host: np.ndarray):
+    """A ``ti.ndarray`` of schema array ``name`` filled from ``host``."""
+    spec = K.BY_NAME[name]
+    return to_nd(host, TI_DTYPES[spec.dtype], spec.vec)
 
 
 def nbytes(nd) -> int:
@@ -151,9 +178,11 @@ class State:
     on B; point_f (M,P,3) accumulated normal approach U [m] and shear force along s, t
     [N]; point_int (M,P,2) state (0 intact / 1 tension crack / 2 shear crack) and crack
     step (-1 intact); wall (W,3) vec3 position, velocity and position at the last
-    neighbour rebuild; wall_lists candidate particle-wall pairs; wall_force (W,) normal force
-    of the particles on each wall [N]; flags (kernels.N_FLAGS,); log (C,10) cracks:
-    bond, point, mode, step, position, normal. In quasi-static mode "s" means "step".
+    neighbour rebuild; wall_lists candidate particle-wall pairs; wall_load (W, N_WALL_LOAD)
+    normal force of the particles on each wall [N], their stiffness, the servo's target
+    and gain; flags (schema.N_FLAGS,); log (L,10) cracks: bond, point, mode, step,
+    position, normal; the unbonded contacts' arrays. Columns and units: schema.py. In
+    quasi-static mode "s" means "step".
     """
 
     def __init__(self, nd: dict, step: int = 0):
@@ -162,58 +191,48 @@ class State:
 
     @classmethod
     def initial(cls, model: Model) -> "State":
-        h = model.host
-        N, M, P, W = model.n_particles, max(model.n_bonds, 1), model.n_points, max(model.n_walls, 1)
-        f64, i32 = ti.f64, ti.i32
-        flags = np.zeros(K.N_FLAGS, np.int32)
+        h, sizes, feat = model.host, model.sizes, model.features
+        zeros = lambda name: K.host_zeros(name, sizes, feat)
+        flags = zeros("flags")
         flags[K.FL_BLOW_STEP] = K.NO_STEP
         flags[K.FL_BLOW_PARTICLE] = np.iinfo(np.int32).max
-        # optional rows only where used: the rebuild reference with walls or contacts,
-        # the applied force with external forces (fields.P_XREF < P_FEXT)
-        rows = K.P_FEXT + 1 if model.external_forces else \
-            K.P_XREF + 1 if (model.contacts or model.n_walls) else K.P_XREF
-        particle = np.zeros((N, rows, 3))
+        # optional rows only where used (schema: the rebuild reference with walls or
+        # contacts, the applied force with external forces)
+        particle = zeros("particle")
         particle[:, K.P_X], particle[:, K.P_V] = h["x0"], h["v0"]
-        if rows > K.P_XREF:
+        if particle.shape[1] > K.P_XREF:
             particle[:, K.P_XREF] = h["x0"]
-        bond_vec = np.zeros((M, 5, 3))
+        bond_vec = zeros("bond_vec")
         bond_vec[: model.n_bonds, K.B_N], bond_vec[: model.n_bonds, K.B_S] = h["bond_n0"], h["bond_s0"]
-        point_int = np.zeros((M, P, 2), np.int32)
+        point_int = zeros("point_int")
         point_int[..., K.PI_STEP] = -1
-        wall = np.zeros((W, 3, 3))
+        wall = zeros("wall")
         wall[: model.n_walls, K.W_X], wall[: model.n_walls, K.W_V] = h["wall_x"], h["wall_v"]
         wall[: model.n_walls, K.W_XREF] = h["wall_x"]
-        nd = {
-            "particle": to_nd(particle, f64, 3),
-            "bond_vec": to_nd(bond_vec, f64, 3),
-            "point_f": to_nd(np.zeros((M, P, 3)), f64),
-            "point_int": to_nd(point_int, i32),
-            "wall": to_nd(wall, f64, 3),
-            "wall_load": to_nd(np.zeros((W, K.N_WALL_LOAD)), f64),
-            "flags": to_nd(flags, i32),
-        }
-        state = cls(nd)
+        arrays = dict(particle=particle, bond_vec=bond_vec, point_f=zeros("point_f"), point_int=point_int,
+                      wall=wall, wall_load=zeros("wall_load"), flags=flags)
+        state = cls({k: allocate(k, v) for k, v in arrays.items()})
         state.alloc_log(model.info.get("log_capacity", 1024))
         # what the scene disables gets one-element placeholders (kernel arguments only)
-        state.alloc_contacts(N if model.contacts else 0, 1)
-        state.nd["wall_lists"] = to_nd(np.zeros(W + 1 + N + 1 + 2 if model.n_walls else 1, np.int32), ti.i32)
+        state.alloc_contacts(sizes["N"] if model.contacts else 0, 1)
+        state.nd["wall_lists"] = allocate("wall_lists", K.host_zeros("wall_lists", dict(sizes, Q=1))
+                                          if model.n_walls else np.zeros(1, np.int32))
         return state
 
     def alloc_contacts(self, n_particles: int, capacity: int) -> dict:
         """Fresh (empty) unbonded-contact arrays of ``capacity`` pairs; returns them."""
-        arrays = dict(contact_pair=to_nd(np.zeros((capacity, 2), np.int32), ti.i32),
-                      contact_vec=to_nd(np.zeros((capacity, 6, 3)), ti.f64, 3),
-                      contact_start=to_nd(np.zeros(n_particles + 1, np.int32), ti.i32),
-                      contact_csr=to_nd(np.zeros(n_particles + 1 + 2 * capacity, np.int32), ti.i32))
+        sizes = dict(N=n_particles, C=capacity)
+        arrays = {k: allocate(k, K.host_zeros(k, sizes))
+                  for k in ("contact_pair", "contact_vec", "contact_start", "contact_csr")}
         self.nd.update(arrays)
         return arrays
 
     def alloc_log(self, capacity: int, keep: int = 0) -> None:
         """(Re)allocate the crack log with ``capacity`` rows, keeping the first ``keep``."""
-        log = np.zeros((capacity, K.LOG_COLS), np.float64)
+        log = K.host_zeros("log", dict(L=capacity))
         if keep:
             log[:keep] = self.nd["log"].to_numpy()[:keep]
-        self.nd["log"] = to_nd(log, ti.f64)
+        self.nd["log"] = allocate("log", log)
 
     # named views of the packed arrays (host copies)
     def positions(self) -> np.ndarray:
@@ -239,7 +258,7 @@ class State:
         return bv[:, K.B_F], bv[:, K.B_MA], bv[:, K.B_MB]
 
     def set_rows(self, row: int, index, values) -> None:
-        """Overwrite one packed particle row (kernels.P_*) of some particles, e.g. the
+        """Overwrite one packed particle row (schema.P_*) of some particles, e.g. the
         velocity of prescribed particles or an applied force (host round trip)."""
         data = self.nd["particle"].to_numpy()
         data[index, row] = values

@@ -2,16 +2,22 @@
 
 ``Solver.step(n)`` runs n steps with no host synchronisation inside; every
 ``sync_every`` steps (and at the end) it reads the small flag array once to catch a
-blow-up and to grow the crack log before it can overflow.
+blow-up, to grow the crack log before it can overflow and to rebuild the contact lists.
+The Model is never changed: the solver keeps its own view of the Model's arrays
+(``model_arrays``, with the hot ones in Taichi fields for ``storage="fields"``).
 """
 from __future__ import annotations
 
 import numpy as np
 
-from . import kernels as K
-from .errors import BlowUpError
+import dataclasses
+
 import taichi as ti
 
+from . import kernels as K
+from . import schema as S
+from .errors import BlowUpError
+from .fields import STORAGES
 from .model import Model, State, is_field, to_fields, to_nd, vector_width
 
 CRACK_DTYPE = np.dtype([("bond", np.int32), ("point", np.int32), ("mode", np.int32), ("step", np.int32),
@@ -22,12 +28,13 @@ SERIAL_BELOW = 3000  # bond points + particles
 # (docs/performance.md, optimisations 4-5); the tests' tiny scenes stay below it and share
 # one compiled ndarray kernel
 FIELDS_FROM = 20_000
-MODE_NAMES = {K.POINT_TENSION: "tension", K.POINT_SHEAR: "shear"}
+MODE_NAMES = {S.POINT_TENSION: "tension", S.POINT_SHEAR: "shear"}
 
 
 class Solver:
-    """Advance ``state`` under ``model``; one step = bond forces -> integrate (walls,
-    gather, damping, centred differences) -> walls move."""
+    """Advance ``state`` under ``model``; one step (kernels.advance) = integrate (wall
+    reactions, gather, damping, centred differences) -> walls move -> bond forces ->
+    unbonded-contact forces, at the new configuration."""
 
     def __init__(self, model: Model, state: State | None = None, sync_every: int = 200,
                  serial: bool | None = None, parallel_walls: bool | None = None, storage: str | None = None,
@@ -48,9 +55,9 @@ class Solver:
         # where the hot arrays live (fields.py, "Storage"): "ndarray" or "fields"
         if storage is None:
             storage = "fields" if work >= FIELDS_FROM else "ndarray"
-        if storage not in K.STORAGES:
+        if storage not in STORAGES:
             from .errors import InputError
-            raise InputError(f"Solver: unknown storage {storage!r}; use one of {', '.join(K.STORAGES)}")
+            raise InputError(f"Solver: unknown storage {storage!r}; use one of {', '.join(STORAGES)}")
         self.storage = storage
         # order of the fields' elements (model.to_fields): particle/bond index innermost (SoA),
         # for coalesced GPU access and, measured, x1.16-1.36 per step on the CPU too
@@ -60,6 +67,8 @@ class Solver:
             from .errors import InputError
             raise InputError(f"Solver: unknown field_layout {field_layout!r}; use aos or soa")
         self.field_layout = field_layout
+        self.features = dataclasses.replace(model.features, serial=self.serial, parallel_walls=self.parallel_walls)
+        self._model_arrays = dict(model.nd)
         self.rebuilds = 0                    # neighbour-search rebuilds so far
         self.overruns = 0                    # rebuilds that came late (a particle moved > skin)
         if model.contacts or model.n_walls:
@@ -70,47 +79,49 @@ class Solver:
     def step(self, n: int = 1) -> None:
         """Run ``n`` steps; raises BlowUpError naming the step and particle on instability."""
         m, s = self.model, self.state
-        mn, sn = self._storage()
         advance = K.ADVANCE[self.storage]
         done = 0
         while done < n:
             chunk = min(self.sync_every, n - done)
-            args_model = (mn["bond_ab"], mn["bond_const"], mn["layout"], mn["particle_const"],
-                          mn["particle_kind"], mn["csr"], mn["wall_geom"], mn["wall_const"], mn["contact_const"],
-                          m.dt, m.alpha, m.max_move)
-            flags = (m.n_points, m.bilinear, m.quasi_static, m.n_bonds > 0, m.n_walls > 0,
-                     m.external_forces, m.servo, m.contacts, self.serial, self.parallel_walls)
-            args_state = (sn["particle"], sn["bond_vec"], sn["point_f"], sn["point_int"], sn["wall"],
-                          sn["wall_load"], sn["flags"], sn["log"], sn["contact_pair"], sn["contact_vec"],
-                          sn["contact_csr"], sn["wall_lists"])
+            mn, sn = self._storage()
+            args = K.step_args(dict(mn, **sn, dt=m.dt, alpha=m.alpha, max_move=m.max_move, step=s.step,
+                                    features=self.features))
+            at = K.ADVANCE_PARAMS.index("step")
             for _ in range(chunk):
-                advance(*args_model, s.step, *flags, *args_state)
+                args[at] = s.step
+                advance(*args)
                 s.step += 1
             done += chunk
             self.check()
 
+    @property
+    def model_arrays(self) -> dict:
+        """The Model's arrays as this solver's kernels take them (hot ones in fields when
+        ``storage="fields"``); the Model itself keeps its ndarrays."""
+        return self._storage()[0]
+
     def _storage(self):
-        """(model.nd, state.nd) with the hot arrays in this solver's storage (a restored or
-        replaced State arrives in ndarrays; a Model shared with an ndarray solver is
-        moved back)."""
-        m, st = self.model, self.state
-        for owner, nd, names in ((m, m.nd, K.HOT_MODEL), (st, st.nd, K.HOT_STATE)):
+        """(model arrays, state.nd) with the hot arrays in this solver's storage. The model
+        view is the solver's own; the State (a restored or replaced one arrives in
+        ndarrays) is moved in place: it is the run's data."""
+        st = self.state
+        for owner, nd, names in ((self, self._model_arrays, S.HOT_MODEL), (st, st.nd, S.HOT_STATE)):
             if self.storage == "fields":
                 to_fields(nd, names, owner, soa=self.field_layout == "soa")
                 continue
             for k in names:
                 if is_field(nd[k]):
                     nd[k] = to_nd(nd[k].to_numpy(), nd[k].dtype, vector_width(nd[k]))
-        return m.nd, st.nd
+        return self._model_arrays, st.nd
 
     def check(self) -> np.ndarray:
         """Read the flags: raise on blow-up, grow the crack log. Returns the flags."""
         flags = self.state.nd["flags"].to_numpy()
-        if flags[K.FL_BLOW_STEP] != K.NO_STEP:
+        if flags[S.FL_BLOW_STEP] != S.NO_STEP:
             self._raise_blowup(flags)
         self._grow_log(flags)
-        if flags[K.FL_REBUILD]:
-            self.overruns += int(flags[K.FL_OVERRUN])
+        if flags[S.FL_REBUILD]:
+            self.overruns += int(flags[S.FL_OVERRUN])
             self.rebuild_contacts()
         return flags
 
@@ -125,13 +136,13 @@ class Solver:
             self._rebuild_wall_lists()
         if not m.contacts:
             flags = st.nd["flags"].to_numpy()
-            flags[K.FL_REBUILD] = flags[K.FL_OVERRUN] = 0
+            flags[S.FL_REBUILD] = flags[S.FL_OVERRUN] = 0
             st.nd["flags"].from_numpy(flags)
             self.rebuilds += 1
             return 0
         from .contacts import BUILD_CONTACTS
         build_contacts = BUILD_CONTACTS[self.storage]
-        self._storage()
+        mn, _ = self._storage()
         N = m.n_particles
         x = st.positions()
         skin = m.info["skin"]
@@ -152,19 +163,19 @@ class Solver:
         old = {k: st.nd[k] for k in ("contact_pair", "contact_vec", "contact_start")}
         while True:
             new = {k: v for k, v in st.alloc_contacts(N, cap).items()}
-            build_contacts(m.nd["particle_const"], m.nd["csr"], m.nd["bond_ab"], m.nd["contact_const"],
+            build_contacts(mn["particle_const"], mn["csr"], mn["bond_ab"], mn["contact_const"],
                            grid_f, grid_i, old["contact_pair"], old["contact_vec"], old["contact_start"],
                            m.n_bonds > 0, st.nd["particle"], st.nd["flags"], cell_start, cell_items, count,
                            new["contact_pair"], new["contact_vec"], new["contact_start"], new["contact_csr"])
             flags = st.nd["flags"].to_numpy()
             total = int(new["contact_start"].to_numpy()[-1])
-            if not flags[K.FL_CONTACT_OVERFLOW]:
+            if not flags[S.FL_CONTACT_OVERFLOW]:
                 break
-            flags[K.FL_CONTACT_OVERFLOW] = 0
+            flags[S.FL_CONTACT_OVERFLOW] = 0
             st.nd["flags"].from_numpy(flags)
             cap = 2 * total
-        flags[K.FL_REBUILD] = 0
-        flags[K.FL_OVERRUN] = 0
+        flags[S.FL_REBUILD] = 0
+        flags[S.FL_OVERRUN] = 0
         st.nd["flags"].from_numpy(flags)
         self.rebuilds += 1
         return total
@@ -172,14 +183,14 @@ class Solver:
     def _rebuild_wall_lists(self) -> None:
         from .contacts import BUILD_WALL_LISTS
         build_wall_lists = BUILD_WALL_LISTS[self.storage]
-        self._storage()
+        mn, _ = self._storage()
         m, st = self.model, self.state
         N, W = m.n_particles, m.n_walls
         cap = max((st.nd["wall_lists"].shape[0] - W - N - 2) // 2, N // 4, 16)
         count = to_nd(np.zeros(W + N + 1, np.int32), ti.i32)
         while True:
             lists = to_nd(np.zeros(W + 1 + N + 1 + 2 * cap, np.int32), ti.i32)
-            build_wall_lists(m.nd["particle_const"], m.nd["wall_geom"], m.nd["wall_const"], m.nd["contact_const"],
+            build_wall_lists(mn["particle_const"], mn["wall_geom"], mn["wall_const"], mn["contact_const"],
                              st.nd["particle"], st.nd["wall"], count, lists)
             total = int(count.to_numpy()[0])
             if total <= cap:
@@ -189,24 +200,24 @@ class Solver:
 
     def candidate_pairs(self) -> np.ndarray:
         """The current candidate pairs (C,2), i < j, in particle order."""
-        n = int(self.state.nd["flags"].to_numpy()[K.FL_N_CONTACTS])
+        n = int(self.state.nd["flags"].to_numpy()[S.FL_N_CONTACTS])
         return self.state.nd["contact_pair"].to_numpy()[:n]
 
     def contacts_in_touch(self) -> int:
         """Unbonded pairs touching at the current step."""
-        n = int(self.state.nd["flags"].to_numpy()[K.FL_N_CONTACTS])
+        n = int(self.state.nd["flags"].to_numpy()[S.FL_N_CONTACTS])
         cv = self.state.nd["contact_vec"].to_numpy()[:n]
-        return int(np.count_nonzero(np.any(cv[:, K.CV_N] != 0, axis=1)))
+        return int(np.count_nonzero(np.any(cv[:, S.CV_N] != 0, axis=1)))
 
     def _raise_blowup(self, flags):
         m = self.model
-        i = int(flags[K.FL_BLOW_PARTICLE])
-        blow = int(flags[K.FL_BLOW_KIND])
-        kind = "NaN/Inf in its position or spin" if blow == K.BLOW_NAN else \
+        i = int(flags[S.FL_BLOW_PARTICLE])
+        blow = int(flags[S.FL_BLOW_KIND])
+        kind = "NaN/Inf in its position or spin" if blow == S.BLOW_NAN else \
             f"runaway motion (moved more than {m.max_move:g} of its radius in one step)"
-        if blow == K.BLOW_BOND:
+        if blow == S.BLOW_BOND:
             kind, hint = self._crushed_bond(i)
-        elif blow == K.BLOW_UNRESISTED:
+        elif blow == S.BLOW_UNRESISTED:
             kind = "an applied force but no bond, contact or wall to resist it"
             hint = ("there is no quasi-static equilibrium: remove the force, bond or support the particle, "
                     "or run it in dynamic mode")
@@ -218,7 +229,7 @@ class Solver:
             hint = (f"dt = {m.dt:.3g} s against a critical step of about {m.info['critical_dt']:.3g} s: "
                     "lower the time step (dt_safety) or stiffness, "
                     "or the load if it far exceeds what the bonds can carry")
-        raise BlowUpError(f"blow-up at step {int(flags[K.FL_BLOW_STEP])}: particle {i} "
+        raise BlowUpError(f"blow-up at step {int(flags[S.FL_BLOW_STEP])}: particle {i} "
                           f"(x0 = {np.round(m.host['x0'][i], 6).tolist()} m, r = {m.host['r'][i]:.3g} m) "
                           f"has {kind}; likely cause: {hint}")
 
@@ -242,11 +253,11 @@ class Solver:
     def _grow_log(self, flags):
         st = self.state
         cap = st.nd["log"].shape[0]
-        count = int(flags[K.FL_LOG_COUNT])
+        count = int(flags[S.FL_LOG_COUNT])
         limit = max(self.model.n_bonds * self.model.n_points, 1)
         if count > cap:                      # events were not stored: rebuild them from point state
             self._reconstruct(cap)
-            kept = int(st.nd["flags"].to_numpy()[K.FL_LOG_COUNT])
+            kept = int(st.nd["flags"].to_numpy()[S.FL_LOG_COUNT])
         else:
             kept = count
         if count > cap // 2 and cap < limit:
@@ -265,7 +276,7 @@ class Solver:
         done = set(map(tuple, self._reconstructed[["bond", "point"]].tolist()))
         logged = set(map(tuple, log[:cap, :2].astype(int).tolist()))
         pint = st.numpy("point_int")[: self.model.n_bonds]
-        step, mode = pint[..., K.PI_STEP], pint[..., K.PI_STATE]
+        step, mode = pint[..., S.PI_STEP], pint[..., S.PI_STATE]
         e, j = np.nonzero(step >= 0)
         missing = np.array([(int(a), int(b)) not in logged and (int(a), int(b)) not in done
                             for a, b in zip(e, j)], bool)
@@ -283,15 +294,27 @@ class Solver:
         rec["x"], rec["n"], rec["approx"] = xj[e, j], n[e], True
         self._reconstructed = np.concatenate([self._reconstructed, rec])
         flags = st.nd["flags"].to_numpy()
-        flags[K.FL_LOG_COUNT] = len(kept)
-        flags[K.FL_LOG_OVERFLOW] = 0
+        flags[S.FL_LOG_COUNT] = len(kept)
+        flags[S.FL_LOG_OVERFLOW] = 0
         st.nd["flags"].from_numpy(flags)
 
     # ------------------------------------------------------------------ read-out
+    @property
+    def reconstructed(self) -> np.ndarray:
+        """Crack events rebuilt from the point state after a log overflow (CRACK_DTYPE,
+        ``approx`` set): part of the run's state, stored by a checkpoint."""
+        return self._reconstructed
+
+    def restore(self, state: State, rebuilds: int, overruns: int, reconstructed: np.ndarray) -> None:
+        """Continue from a stored run: its State, counters and rebuilt crack events."""
+        self.state = state
+        self.rebuilds, self.overruns = int(rebuilds), int(overruns)
+        self._reconstructed = np.array(reconstructed, CRACK_DTYPE)
+
     def cracks(self) -> np.ndarray:
         """Every crack so far, a structured array sorted by (step, bond, point)."""
         flags = self.state.nd["flags"].to_numpy()
-        count = min(int(flags[K.FL_LOG_COUNT]), self.state.nd["log"].shape[0])
+        count = min(int(flags[S.FL_LOG_COUNT]), self.state.nd["log"].shape[0])
         log = self.state.nd["log"].to_numpy()[:count]
         rec = np.zeros(count, CRACK_DTYPE)
         for c, name in enumerate(("bond", "point", "mode", "step")):
@@ -303,7 +326,7 @@ class Solver:
     def crack_counts(self) -> tuple[int, int]:
         """(tension, shear) cracks so far."""
         flags = self.state.nd["flags"].to_numpy()
-        return int(flags[K.FL_TENSION]), int(flags[K.FL_SHEAR])
+        return int(flags[S.FL_TENSION]), int(flags[S.FL_SHEAR])
 
     def point_positions(self):
         """Current local-point positions (M,P,3) and bond normals (M,3) [m], from the host."""
@@ -314,10 +337,10 @@ class Solver:
         dvec = x[b] - x[a]
         d = np.linalg.norm(dvec, axis=1)
         n = dvec / d[:, None]
-        s = st.numpy("bond_vec")[: m.n_bonds, K.B_S]
+        s = st.numpy("bond_vec")[: m.n_bonds, S.B_S]
         t = np.cross(n, s)
         x0 = x[a] + (r[a] - 0.5 * (r[a] + r[b] - d))[:, None] * n
-        rb = m.host["bond_const"][:, K.BC_RB]
+        rb = m.host["bond_const"][:, S.BC_RB]
         lay = m.host["layout"]
         xj = x0[:, None, :] + rb[:, None, None] * (lay[None, :, 0, None] * s[:, None, :] + lay[None, :, 1, None] * t[:, None, :])
         return xj, n
@@ -338,10 +361,10 @@ class Solver:
             return 0.0
         c, lay = m.host["bond_const"], m.host["layout"]
         pf = self.state.numpy("point_f")[: m.n_bonds]
-        U, fs = pf[..., K.PT_U], pf[..., K.PT_FS:]
-        intact = self.state.numpy("point_int")[: m.n_bonds, :, K.PI_STATE] == K.POINT_INTACT
+        U, fs = pf[..., S.PT_U], pf[..., S.PT_FS:]
+        intact = self.state.numpy("point_int")[: m.n_bonds, :, S.PI_STATE] == S.POINT_INTACT
         U = np.where(intact | (U > 0), U, 0.0)
         w = lay[None, :, 2]
-        kn = np.where(U < 0, c[:, K.BC_KN_T, None], c[:, K.BC_KN, None]) * w
-        ks = c[:, K.BC_KS, None] * w
+        kn = np.where(U < 0, c[:, S.BC_KN_T, None], c[:, S.BC_KN, None]) * w
+        ks = c[:, S.BC_KS, None] * w
         return float(0.5 * np.sum(kn * U ** 2) + 0.5 * np.sum(np.sum(fs ** 2, -1) / ks))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import kernels as K
+from . import schema as K
 from .builder import ModelBuilder
 from .errors import BlowUpError
 from .model import DYNAMIC, QUASI_STATIC

@@ -7,7 +7,7 @@ non-linearity is below the tolerances.
 import numpy as np
 import pytest
 
-from taichi_gcm import kernels as K
+from taichi_gcm import schema as K
 from taichi_gcm.layouts import disc_moments, parse_layout
 from taichi_gcm.materials import parameter_set
 from taichi_gcm.scenes.pair import drive, make_pair

@@ -202,8 +202,9 @@ def test_every_piece_of_run_state_is_checkpointed_or_derived(tiny):
     sv = Solver(sc.model, sync_every=50)
     sv.step(50)
     assert set(vars(sv)) == {"model", "state", "sync_every", "serial", "parallel_walls", "storage",
-                             "field_layout", "rebuilds", "overruns", "_reconstructed"}
-    # serial, parallel_walls, storage, field_layout: derived (size, arch; same bits either way)
+                             "field_layout", "rebuilds", "overruns", "_reconstructed", "features", "_model_arrays"}
+    # serial, parallel_walls, storage, field_layout: derived (size, arch; same bits either way);
+    # features: the Model's plus serial and parallel_walls; _model_arrays: the Model's arrays
     assert set(vars(sv.state)) == {"nd", "step"}
     arrays, meta = C.solver_arrays(sv)
     assert {k.split("/", 1)[1] for k in arrays if k.startswith("state/")} == set(sv.state.nd)

@@ -112,13 +112,13 @@ def test_runs_are_bit_for_bit_repeatable_in_parallel():
 
 
 def test_bond_frame_update_is_the_exact_rotation():
-    """kernels.rotate_frame (minimal rotation n_old -> n_new, twist, Newton renormalisation)
+    """laws.rotate_frame (minimal rotation n_old -> n_new, twist, Newton renormalisation)
     against the reference: Rodrigues of the SPEC, re-projection and exact normalisation;
     small and large turns and twists (Taylor and trigonometric branches), and a stored
     axis that is not of unit length (renormalised exactly)."""
     import taichi as ti
     from taichi_gcm import backend
-    from taichi_gcm import kernels as K
+    from taichi_gcm import kernels as K, laws
     from taichi_gcm.fields import nd_f2
     backend.ensure_init()
 
@@ -128,7 +128,7 @@ def test_bond_frame_update_is_the_exact_rotation():
             n_old = ti.Vector([inp[k, 0], inp[k, 1], inp[k, 2]], ti.f64)
             n_new = ti.Vector([inp[k, 3], inp[k, 4], inp[k, 5]], ti.f64)
             s = ti.Vector([inp[k, 6], inp[k, 7], inp[k, 8]], ti.f64)
-            r = K.rotate_frame(n_old, n_new, s, inp[k, 9])
+            r = laws.rotate_frame(n_old, n_new, s, inp[k, 9])
             for c in ti.static(range(3)):
                 out[k, c] = r[c]
 

@@ -4,7 +4,7 @@ that does not grow while nothing breaks, and memory per bond point set by the la
 import numpy as np
 import pytest
 
-from taichi_gcm import kernels as K
+from taichi_gcm import schema as K
 from taichi_gcm.builder import ModelBuilder
 from taichi_gcm.materials import parameter_set
 from taichi_gcm.protocol import LoadSettings, run_lab_test

@@ -3,7 +3,9 @@ import numpy as np
 import pytest
 import taichi as ti
 
-from taichi_gcm import kernels as K
+from taichi_gcm import laws
+from taichi_gcm import schema as K
+from taichi_gcm.fields import vec2
 from taichi_gcm.materials import parameter_set
 from taichi_gcm.scenes.pair import drive, make_pair
 
@@ -11,8 +13,8 @@ from taichi_gcm.scenes.pair import drive, make_pair
 @ti.kernel
 def _law(inp: ti.types.ndarray(dtype=ti.f64, ndim=2), out: ti.types.ndarray(dtype=ti.f64, ndim=2)):
     for i in range(inp.shape[0]):
-        Fn, fs, state, cracked = K.point_law(inp[i, 0], K.vec2(inp[i, 1], inp[i, 2]), ti.i32(inp[i, 3]),
-                                             inp[i, 4], inp[i, 5], inp[i, 6], inp[i, 7])
+        Fn, fs, state, cracked = laws.point_law(inp[i, 0], vec2(inp[i, 1], inp[i, 2]), ti.i32(inp[i, 3]),
+                                                inp[i, 4], inp[i, 5], inp[i, 6], inp[i, 7])
         out[i, 0], out[i, 1], out[i, 2], out[i, 3], out[i, 4] = Fn, fs[0], fs[1], state, cracked
 
 

@@ -10,7 +10,7 @@ import taichi as ti
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from taichi_gcm import kernels as K
+from taichi_gcm import schema as K
 from taichi_gcm.errors import InputError
 from taichi_gcm.labrun import RunRequest, check_request
 from taichi_gcm.materials import PARAMETER_SETS, parameter_set

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from taichi_gcm import checkpoint as C
-from taichi_gcm import kernels as K
+from taichi_gcm import schema as K
 from taichi_gcm.errors import InputError
 from taichi_gcm.materials import parameter_set
 from taichi_gcm.model import is_field

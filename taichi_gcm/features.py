@@ -1,0 +1,47 @@
+"""The compiled features of a scene: one frozen record.
+
+``Features`` is what the step kernel is specialised on (``ti.template()``: a change
+recompiles, a scene that does not use a feature has it compiled out), what a checkpoint's
+Model digest records and what result.json lists as ``compiled_features``. The Model holds
+the scene's part (``Model.features``); the Solver adds its own choices (``serial``,
+``parallel_walls``). Column flags of schema.py name these fields.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+from .laws import GCM, BondLaw
+
+
+@dataclass(frozen=True)
+class Features:
+    """n_points : local points per bond (the point loop is unrolled up to 8)
+    bond_law     : the bond's law (laws.BondLaw; ``gcm-bilinear`` for two moduli)
+    quasi_static : scaled masses (eq. 17-18) instead of real ones
+    bonds, walls, external, servo, contacts : the scene has bonds / walls / applied forces /
+                   servo-driven walls / unbonded contacts
+    serial       : every loop on one thread (small scenes; the Solver's choice)
+    parallel_walls : wall reactions in fixed parallel chunks (GPU; the Solver's choice)"""
+
+    n_points: int = 1
+    bond_law: BondLaw = GCM
+    quasi_static: bool = True
+    bonds: bool = False
+    walls: bool = False
+    external: bool = False
+    servo: bool = False
+    contacts: bool = False
+    serial: bool = False
+    parallel_walls: bool = False
+
+    @property
+    def bilinear(self) -> bool:
+        return self.bond_law.name.endswith("bilinear")
+
+    def as_dict(self) -> dict:
+        """JSON-able: the law by name."""
+        out = {f.name: getattr(self, f.name) for f in fields(self)}
+        out["bond_law"] = self.bond_law.name
+        return out
+
+

@@ -1,0 +1,274 @@
+"""Every force law of the engine, as pure ``ti.func``s (and their host twins), in one place.
+
+The kernels (kernels.py, contacts.py) do kinematics, gathers and bookkeeping and call
+these laws; they do not contain one. Each law has its equation here and its closed-form
+test in tests/test_laws.py (each ``ti.func`` called through a tiny test kernel at
+analytic points). Equation numbers are the paper's (Monteiro Azevedo & Lemos, 3D-GCM);
+signs and units as SPEC §1: compression positive, SI.
+
+* bond: ``point_law`` (Figure 2) and the ``BondLaw`` records (``GCM``, ``GCM_BILINEAR``):
+  constant columns, ``Material -> constants`` (eq. 19-20, eq. 18 stiffness sums), the
+  point's normal stiffness, closed forms; chosen by ``bond_law_for(material)`` and
+  compiled in through ``Features.bond_law``;
+* unbonded contact: ``unbonded_stiffness`` (eq. 19 with ``d0 = R_A + R_B``) and
+  ``unbonded_force`` (no tension, Coulomb);
+* wall: ``wall_overlap``, ``wall_contact`` (``k_w = factor E_c pi R``, SPEC §5);
+* motion: ``damped_increment`` (eqs. 1-3), ``scaled_mass`` (eq. 17-18 with the (1 + alpha)
+  of docs/engine.md), ``servo_speed`` (the membrane and isotropic servo);
+* frame kinematics shared by bonds and contacts: ``rotate_frame``, ``rotate_vector``.
+"""
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+import taichi as ti
+
+from . import schema as S
+from .fields import f64, vec2, vec3
+
+PI = 3.141592653589793
+
+
+# ---------------------------------------------------------------------- frame kinematics
+@ti.func
+def rotate_frame(n_old: vec3, n_new: vec3, s_old: vec3, twist: f64) -> vec3:
+    """Carry the in-plane axis ``s`` with the bond: the exact rotation taking ``n_old`` to
+    ``n_new`` (for ``s`` normal to ``n_old``, Rodrigues reduces to
+    ``s - (s . n_new) / (1 + c) (n_old + n_new)``, whose result is normal to ``n_new`` for
+    any ``s``, so round-off never accumulates off the plane), then the twist about
+    ``n_new``, then one Newton step of the length (``s (3 - |s|^2) / 2``: the rotation keeps
+    the length, so its error is round-off and the step squares it). Same result as
+    ``rotate_vector`` + re-projection + ``normalized()`` to 1e-15, without the square root and
+    divisions on the bond's dependent chain (x1.15 on the bond phase, docs/performance.md)."""
+    c = n_old.dot(n_new)                       # >= kernels.BOND_TURN_COS, checked by the caller
+    s1 = s_old - (s_old.dot(n_new) / (1.0 + c)) * (n_old + n_new)
+    sn, omc = twist - twist ** 3 / 6.0, 0.5 * twist ** 2 - twist ** 4 / 24.0
+    if ti.abs(twist) > 1e-3:
+        sn, omc = ti.sin(twist), 1.0 - ti.cos(twist)
+    s2 = (1.0 - omc) * s1 + sn * n_new.cross(s1)
+    len2 = s2.dot(s2)
+    if ti.abs(len2 - 1.0) > 1e-6:              # not a unit vector to begin with
+        s2 = s2 / ti.sqrt(len2)
+        len2 = 1.0
+    return s2 * (1.5 - 0.5 * len2)
+
+
+@ti.func
+def rotate_vector(n_old: vec3, n_new: vec3, v: vec3, twist: f64) -> vec3:
+    """Rotate ``v`` by the exact rotation taking unit ``n_old`` to unit ``n_new``
+    (Rodrigues, written without trigonometry), then by ``twist`` radians about ``n_new``."""
+    c = n_old.dot(n_new)
+    k = n_old.cross(n_new)
+    v1 = c * v + k.cross(v) + (k.dot(v) / (1.0 + c)) * k
+    # sin and 1 - cos of the twist: Taylor series for the tiny angles of a step (exact to
+    # round-off below 1e-3 rad; a trigonometric call costs more than a whole point law)
+    sn, omc = twist - twist ** 3 / 6.0, 0.5 * twist ** 2 - twist ** 4 / 24.0
+    if ti.abs(twist) > 1e-3:
+        sn, omc = ti.sin(twist), 1.0 - ti.cos(twist)
+    return v1 + sn * n_new.cross(v1) - omc * (v1 - n_new.dot(v1) * n_new)
+
+
+# ---------------------------------------------------------------------- bond
+@ti.func
+def point_law(U: f64, fs: vec2, state: ti.i32, kn_j: f64, fnt_j: f64, fs_j: f64, mu: f64):
+    """The local-point constitutive law (paper Figure 2, SPEC §2).
+
+    U     : accumulated normal approach [m] (positive = compression); kn_j its stiffness
+    fs    : trial shear force in the bond frame [N]
+    state : POINT_INTACT / POINT_TENSION / POINT_SHEAR before this step
+    Returns (Fn, fs, state, cracked_now) with ``Fn = kn_j U``. Intact: brittle Mohr-Coulomb
+    with a tension cut-off, ``Fn < -Fnt_j`` cracks in tension, else ``|fs| > Fs_j + mu
+    max(Fn, 0)`` in shear (a force exactly at strength stays intact); cracked: no tension
+    and Coulomb friction ``|Fs| <= mu Fn``, applied in the step it cracks.
+    """
+    Fn = kn_j * U
+    cracked_now = 0
+    if state == S.POINT_INTACT:
+        if Fn < -fnt_j:
+            state = S.POINT_TENSION
+            cracked_now = 1
+        elif fs.norm() > fs_j + mu * ti.max(Fn, 0.0):
+            state = S.POINT_SHEAR
+            cracked_now = 1
+    if state != S.POINT_INTACT:
+        Fn = ti.max(Fn, 0.0)
+        limit = mu * Fn
+        if limit <= 0.0:
+            fs = ti.Vector([0.0, 0.0])     # no friction to carry it (also a shear force whose |fs|^2 underflows)
+        else:
+            mag = fs.norm()
+            if mag > limit:
+                fs = fs * (limit / mag)
+    return Fn, fs, state, cracked_now
+
+
+@ti.func
+def normal_stiffness_linear(U: f64, w: f64, kn: f64, kn_t: f64) -> f64:
+    """A point's normal stiffness ``kn_j = w_j Kn`` (eq. 19, one modulus)."""
+    return w * kn
+
+
+@ti.func
+def normal_stiffness_bilinear(U: f64, w: f64, kn: f64, kn_t: f64) -> f64:
+    """``kn_j = w_j Kn(tension)`` when ``U_j < 0``, else ``w_j Kn(compression)`` (Table 1 rows
+    A2/B2; the normal force is in total form, so the switch is exact)."""
+    k = w * kn
+    if U < 0.0:
+        k = w * kn_t
+    return k
+
+
+def gcm_constants(material, r_a, r_b, d0, layout) -> np.ndarray:
+    """The bond_const rows (M, schema.N_BOND_CONST) of bonds between radii ``r_a``, ``r_b``
+    [m] made at centre distance ``d0`` [m] (SPEC §2): ``Rb = min(R_A, R_B)``,
+    ``Kn = E_c pi Rb^2 / d0``, ``Ks = eta Kn`` (eq. 19), ``Fnt = sigma_t pi Rb^2``,
+    ``Fs = tau pi Rb^2`` (eq. 20), and the eq. 18 mass-scaling stiffnesses
+    ``k_t = 2 (Kn + Ks)``, ``k_theta = Ks d^2 + Ks d_AC d_BC + 2 Ks Rb^2 I + 2 Kn Rb^2 I``
+    with ``I = sum_j w_j (s_j^2 + t_j^2)`` and ``d_AC``, ``d_BC`` the distances of the
+    centres to ``x0`` (the stiffer modulus of a bilinear set bounds both)."""
+    rb = np.minimum(r_a, r_b)
+    area = np.pi * rb ** 2
+    kn = material.E_compression * area / d0
+    kn_t = material.E_tension * area / d0
+    ks = material.eta * kn
+    knr2 = np.maximum(kn, kn_t) * rb ** 2 * np.sum(layout[:, 2] * (layout[:, 0] ** 2 + layout[:, 1] ** 2))
+    ksr2 = ks * rb ** 2 * np.sum(layout[:, 2] * (layout[:, 0] ** 2 + layout[:, 1] ** 2))
+    d_ac = np.abs(0.5 * (r_a - r_b + d0))
+    d_bc = np.abs(d0 - d_ac)
+    c = np.zeros((len(d0), S.N_BOND_CONST))
+    c[:, S.BC_KN], c[:, S.BC_KN_T], c[:, S.BC_KS] = kn, kn_t, ks
+    c[:, S.BC_FNT], c[:, S.BC_FS] = material.sigma_t * area, material.tau * area
+    c[:, S.BC_MU], c[:, S.BC_RB] = material.mu, rb
+    c[:, S.BC_KT] = 2.0 * (np.maximum(kn, kn_t) + ks)                          # eq. 18
+    c[:, S.BC_KTH_A] = ks * d_ac ** 2 + ks * d_ac * d_bc + 2 * ksr2 + 2 * knr2
+    c[:, S.BC_KTH_B] = ks * d_bc ** 2 + ks * d_ac * d_bc + 2 * ksr2 + 2 * knr2
+    return c
+
+
+def gcm_closed_forms(material, rb: float, d0: float, layout) -> dict:
+    """Closed forms of one bond of a pair (small displacements): axial ``Kn``, shear ``Ks``
+    [N/m], bending ``Kn Rb^2 sum w t^2`` about s and twisting ``Ks Rb^2 sum w (s^2+t^2)``
+    [N m/rad], tensile and shear strength [N] (eq. 19-20; layouts.disc_moments)."""
+    s, t, w = layout[:, 0], layout[:, 1], layout[:, 2]
+    area = math.pi * rb ** 2
+    kn = material.E_compression * area / d0
+    ks = material.eta * kn
+    return dict(axial=kn, shear=ks, bending_s=kn * rb ** 2 * float(np.sum(w * t * t)),
+                twisting=ks * rb ** 2 * float(np.sum(w * (s * s + t * t))),
+                tension=material.sigma_t * area, shear_strength=material.tau * area)
+
+
+@dataclass(frozen=True)
+class BondLaw:
+    """A bond law as a record: its name, the bond_const columns it fills (schema.py), its
+    ``Material -> constants`` map (including the eq. 18 stiffness sums), the point's
+    normal stiffness and point law (``ti.func``s the bond kernel calls through
+    ``Features.bond_law``) and its closed forms. Adding a law: a record here (and its
+    columns in schema.py if it needs new ones), plus its tests."""
+
+    name: str
+    columns: tuple
+    constants: Callable
+    normal_stiffness: Callable
+    point: Callable
+    closed_forms: Callable
+
+
+_GCM_COLUMNS = tuple(c.name for c in S.BY_NAME["bond_const"].columns)
+GCM = BondLaw("gcm", _GCM_COLUMNS, gcm_constants, normal_stiffness_linear, point_law, gcm_closed_forms)
+GCM_BILINEAR = BondLaw("gcm-bilinear", _GCM_COLUMNS, gcm_constants, normal_stiffness_bilinear, point_law,
+                       gcm_closed_forms)
+BOND_LAWS = {law.name: law for law in (GCM, GCM_BILINEAR)}
+
+
+def bond_law_for(material) -> BondLaw:
+    """The law of a material: bilinear when its tension and compression moduli differ."""
+    return GCM_BILINEAR if material is not None and material.bilinear else GCM
+
+
+# ---------------------------------------------------------------------- unbonded contact
+@ti.func
+def unbonded_stiffness(E: f64, eta: f64, ri: f64, rj: f64):
+    """(Kn, Ks) of an unbonded contact: eq. 19 with ``d0 = R_A + R_B``,
+    ``Kn = E_c pi Rmin^2 / (R_A + R_B)``, ``Ks = eta Kn`` [N/m]."""
+    rmin = ti.min(ri, rj)
+    kn = E * PI * rmin * rmin / (ri + rj)
+    return kn, eta * kn
+
+
+def unbonded_stiffness_host(E, ri, rj):
+    """The NumPy twin of ``unbonded_stiffness``'s Kn, for genesis (packing.py). It keeps its
+    own association ``E pi Rmin^2 / (R_A + R_B)`` (``(E pi) Rmin^2`` where the kernel
+    forms ``((E pi) Rmin) Rmin``): the two may differ in the last bit, and each side
+    keeps its own so that cached assemblies and runs stay bit for bit what they were."""
+    return E * math.pi * np.minimum(ri, rj) ** 2 / (ri + rj)
+
+
+@ti.func
+def unbonded_force(kn: f64, ks: f64, mu: f64, overlap: f64, n: vec3, fs: vec3, vrel: vec3, dt: f64):
+    """(Fn, Fs) of an unbonded contact: ``Fn = Kn overlap`` (no tension), the carried shear
+    force ``fs`` [N] plus ``-Ks v_shear dt``, scaled back to Coulomb's ``|Fs| <= mu Fn``."""
+    fs -= ks * (vrel - vrel.dot(n) * n) * dt
+    fn = kn * overlap
+    mag = fs.norm()
+    if mag > mu * fn:
+        fs *= mu * fn / mag
+    return fn, fs
+
+
+# ---------------------------------------------------------------------- wall
+@ti.func
+def wall_overlap(x: vec3, r: f64, wx: vec3, wn: vec3, e1: vec3, e2: vec3, h1: f64, h2: f64) -> f64:
+    """Overlap [m] of a sphere with a planar wall (0 if apart or off a bounded panel)."""
+    rel = x - wx
+    ov = r - rel.dot(wn)
+    if ov > 0.0:
+        if h1 > 0.0 and ti.abs(rel.dot(e1)) > h1:
+            ov = 0.0
+        if h2 > 0.0 and ti.abs(rel.dot(e2)) > h2:
+            ov = 0.0
+    return ti.max(ov, 0.0)
+
+
+@ti.func
+def wall_contact(overlap: f64, kmod: f64, r: f64):
+    """(normal force [N], stiffness [N/m]) of a frictionless wall contact:
+    ``k_w = kmod pi R`` with ``kmod = factor E_c`` (SPEC §5), ``F = k_w overlap``."""
+    kw = kmod * PI * r
+    return kw * overlap, kw
+
+
+# ---------------------------------------------------------------------- motion
+@ti.func
+def damped_increment(force: vec3, velocity: vec3, alpha: f64, mass: f64, dt: f64) -> vec3:
+    """The velocity (or spin) after one centred-difference step with local non-viscous
+    damping per component (eqs. 1-3, SPEC §1): ``v += (F - alpha |F| sign(v)) / m dt``."""
+    v = velocity
+    for c in ti.static(range(3)):
+        v[c] += (force[c] - alpha * ti.abs(force[c]) * ti.math.sign(v[c])) / mass * dt
+    return v
+
+
+@ti.func
+def scaled_mass(stiffness: f64, alpha: f64, dt: f64) -> f64:
+    """Quasi-static mass (or inertia) from the summed stiffness (eq. 17-18):
+    ``m = 0.25 (1 + alpha) k dt^2``. The (1 + alpha) is ours: local damping scales the
+    force by up to (1 + alpha) when it opposes the velocity, which makes the paper's 0.25
+    unstable for a stiff pair (docs/engine.md, tests/test_mass_scaling.py)."""
+    return 0.25 * (1.0 + alpha) * stiffness * dt * dt
+
+
+@ti.func
+def servo_speed(target: f64, force: f64, ksum: f64, gain: f64, vmax: f64, dt: f64) -> f64:
+    """Speed of a servo-driven wall along its own normal [m/s]: the step that would close
+    the force error through the wall's current contact stiffness, times the gain (< 1),
+    ``v = gain (F_target - F) / (k_sum dt)``, clamped to ``vmax`` [m per step] / dt; full
+    speed toward the target when nothing touches the wall. Stable for any stiffness."""
+    err = target - force
+    vcap = vmax / dt
+    vn = vcap * ti.math.sign(err)
+    if ksum > 0.0:
+        vn = ti.math.clamp(gain * err / (ksum * dt), -vcap, vcap)
+    return vn
