@@ -39,19 +39,24 @@ def default_run_dir(test: str, params: str) -> Path:
 
 
 def run_in_dir(request, out, *, arch: str = "cpu", threads: int | None = None, progress: bool = False,
-               checkpoint_every: int | None = None, snapshot_every: int | None = None) -> dict:
+               checkpoint_every: int | None = None, snapshot_every: int | None = None,
+               overwrite: bool = False) -> dict:
     """Check every input of ``request`` (a labrun.RunRequest) before Taichi or genesis,
     initialise Taichi, run it into the run directory ``out``; return the result dict.
     The one implementation behind ``taichi-gcm run`` and ``run_test`` (crack maps are
-    drawn by the caller, ``write_crack_maps``)."""
+    drawn by the caller, ``write_crack_maps``). ``out`` holding an earlier run is
+    refused unless ``overwrite``; it is locked from here to the end of the run (rundir)."""
     from .labrun import check_out_dir, check_request, check_snapshot_every, run_request
+    from .rundir import check_fresh, locked
     check_request(request, checkpoint_every)
     check_snapshot_every(request, snapshot_every)
     check_out_dir(out)
-    from .backend import init
-    init(arch=arch, threads=threads)
-    return run_request(request, out, progress=progress, checkpoint_every=checkpoint_every,
-                       snapshot_every=snapshot_every)
+    check_fresh(out, overwrite)
+    with locked(out, note=f"{request.test} run"):              # a second writer is refused before Taichi starts
+        from .backend import init
+        init(arch=arch, threads=threads)
+        return run_request(request, out, progress=progress, checkpoint_every=checkpoint_every,
+                           snapshot_every=snapshot_every, overwrite=overwrite)
 
 
 def write_crack_maps(run_dir) -> tuple[Path, ...]:
@@ -65,7 +70,7 @@ def write_crack_maps(run_dir) -> tuple[Path, ...]:
 
 def run_test(test: str, assembly: str | None = None, params: str = "GCM-A1", out=None, *,
              arch: str = "cpu", threads: int | None = None, progress: bool = False, render: bool = True,
-             checkpoint_every: int | None = None, snapshot_every: int | None = None,
+             checkpoint_every: int | None = None, snapshot_every: int | None = None, overwrite: bool = False,
              **options) -> "LabResult":
     """Run a lab test and return its ``LabResult``; the run ``taichi-gcm run`` makes.
 
@@ -76,7 +81,8 @@ def run_test(test: str, assembly: str | None = None, params: str = "GCM-A1", out
     out      : run directory (default runs/<test>-<params>, as the CLI)
     arch, threads : Taichi backend ("cpu", "cuda", "gpu") and CPU threads; Taichi is
                initialised on the first call (a later call with another arch re-initialises it)
-    progress : a progress line on stderr
+    progress : a progress bar on a terminal, plain lines elsewhere (run.log either way)
+    overwrite: replace a run already in ``out`` (refused otherwise)
     render   : draw crack_map.png and crack_map_peak.png (the CLI's default; --no-render)
     checkpoint_every : write a checkpoint every N steps (resume with ``taichi-gcm resume``)
     snapshot_every   : save the particle state every N loading steps to
@@ -105,7 +111,7 @@ def run_test(test: str, assembly: str | None = None, params: str = "GCM-A1", out
                          **options)
     run_dir = Path(out) if out is not None else default_run_dir(test, params)
     run_in_dir(request, run_dir, arch=arch, threads=threads, progress=progress,
-               checkpoint_every=checkpoint_every, snapshot_every=snapshot_every)
+               checkpoint_every=checkpoint_every, snapshot_every=snapshot_every, overwrite=overwrite)
     if render:
         write_crack_maps(run_dir)
     return load_result(run_dir)

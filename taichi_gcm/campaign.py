@@ -20,6 +20,8 @@ from .errors import GcmError, InputError
 from .labtests import lab_test
 from .labrun import RunRequest, default_assembly, load_assembly, resolve_material
 from .measure import mohr_coulomb, secant_friction_angles
+from .provenance import call_repr, command
+from .rundir import check_campaign_dir, locked, stale_results
 from .runio import atomic_write, write_json
 
 # the paper's Table 2 and the rock (SPEC §6)
@@ -123,25 +125,35 @@ def run_dir_name(req: RunRequest) -> str:
     return f"{req.params}-{req.test}{tail}"
 
 
-def _worker(req: RunRequest, out_dir: str, threads: int) -> dict:
-    """One run in a worker process (initialises Taichi there)."""
+def _worker(req: RunRequest, out_dir: str, threads: int, command=None) -> dict:
+    """One run in a worker process (initialises Taichi there); its directory was checked
+    by the campaign (``_execute``)."""
     from .backend import init
     from .labrun import run_request
     init("cpu", threads=threads)
-    return run_request(req, out_dir)
+    return run_request(req, out_dir, overwrite=True, command=command)
 
 
 def run_campaign(settings: CampaignSettings, out_dir, workers: int = 1, scheduler: str | None = None,
-                 log=print) -> dict:
-    """Run every test of the campaign; write table2.json and table2.md; return the table."""
-    out = Path(out_dir)
+                 log=print, overwrite: bool = False) -> dict:
+    """Run every test of the campaign; write table2.json and table2.md; return the table.
+
+    A restarted campaign reuses the finished runs of the same requests in ``out_dir`` and
+    redoes unfinished ones; a run directory holding a finished run of other settings is
+    refused unless ``overwrite``. ``out_dir`` is locked while the campaign runs (rundir)."""
+    check_campaign_dir(out_dir, overwrite)
+    with locked(out_dir, note="table2 campaign"):
+        return _run_campaign(settings, Path(out_dir), workers, scheduler, log, overwrite)
+
+
+def _run_campaign(settings, out, workers, scheduler, log, overwrite) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     runs = plan(settings)
     for name in sorted({r.assembly for r in runs}):               # genesis once, here
         load_assembly(name)
     t0 = time.time()
     threads = max(1, (os.cpu_count() or 1) // max(workers, 1))
-    results = _execute(runs, out, workers, scheduler, threads, log)
+    results = _execute(runs, out, workers, scheduler, threads, log, overwrite)
     table = summarise(settings, runs, results)
     table["campaign_wall_s"] = time.time() - t0
     table["settings"] = asdict(settings)
@@ -175,19 +187,21 @@ def finished_result(req: RunRequest, run_dir) -> dict | None:
     return res if same else None
 
 
-def _execute(runs, out, workers, scheduler, threads, log):
+def _execute(runs, out, workers, scheduler, threads, log, overwrite=False):
     dirs = [str(out / run_dir_name(r)) for r in runs]
     done = {i: finished_result(r, d) for i, (r, d) in enumerate(zip(runs, dirs))}
     done = {i: res for i, res in done.items() if res is not None}
     for i in sorted(done):
         log(f"reused {run_dir_name(runs[i])}: a finished run of the same request is in {dirs[i]}")
     todo = [i for i in range(len(runs)) if i not in done]
-    fresh = _execute_all([runs[i] for i in todo], [dirs[i] for i in todo], workers, scheduler, threads, log)
+    stale_results([dirs[i] for i in todo], overwrite)           # before any run starts
+    cmd = command(call_repr("taichi_gcm.campaign.run_campaign", str(out)))
+    fresh = _execute_all([runs[i] for i in todo], [dirs[i] for i in todo], workers, scheduler, threads, log, cmd)
     done.update(zip(todo, fresh))
     return [done[i] for i in range(len(runs))]
 
 
-def _execute_all(runs, dirs, workers, scheduler, threads, log):
+def _execute_all(runs, dirs, workers, scheduler, threads, log, cmd=None):
     if not runs:
         return []
     if scheduler:
@@ -196,11 +210,11 @@ def _execute_all(runs, dirs, workers, scheduler, threads, log):
         except ImportError:
             raise InputError("--scheduler needs the dask extra: pip install 'taichi-gcm[dask]'") from None
         with Client(scheduler) as client:
-            futures = [client.submit(_worker, r, d, threads, pure=False) for r, d in zip(runs, dirs)]
+            futures = [client.submit(_worker, r, d, threads, cmd, pure=False) for r, d in zip(runs, dirs)]
             results = client.gather(futures)
     elif workers > 1:
         with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-            futures = [pool.submit(_worker, r, d, threads) for r, d in zip(runs, dirs)]
+            futures = [pool.submit(_worker, r, d, threads, cmd) for r, d in zip(runs, dirs)]
             results = []
             for r, f in zip(runs, futures):
                 results.append(f.result())
@@ -209,7 +223,7 @@ def _execute_all(runs, dirs, workers, scheduler, threads, log):
         from .labrun import run_request
         results = []
         for r, d in zip(runs, dirs):
-            results.append(run_request(r, d))
+            results.append(run_request(r, d, overwrite=True, command=cmd))
             log(f"done {run_dir_name(r)}: peak {results[-1].get('peak_MPa', float('nan')):.1f} MPa "
                 f"({results[-1]['wall_s']:.0f} s)")
     return results

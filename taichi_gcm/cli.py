@@ -68,6 +68,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--params", default="GCM-A1", help="parameter set (GCM-A1, A2, A3, B1, B2) or FILE.toml:SET")
     run.add_argument("--confinement", type=_non_negative, default=0.0, help="confining stress, MPa (triaxial)")
     run.add_argument("--out", default=None, help="run directory (default runs/<test>-<params>)")
+    run.add_argument("--overwrite", action="store_true", help="replace a run already in --out, removing "
+                     "an earlier run's files (refused otherwise: a result is never replaced silently)")
     run.add_argument("--layout", default="gcm5", help="local points: gcm5 (paper), pcm, rings(N,M)")
     run.add_argument("--rate", type=_positive(float, "--rate"), default=None,
                      help="platen speed, m per step (default 0.25e-8; Brazilian 0.75e-9)")
@@ -98,6 +100,8 @@ def build_parser() -> argparse.ArgumentParser:
     t2 = sub.add_parser("table2", help="the Table 2 campaign: uniaxial, triaxial set and Brazilian per set")
     t2.add_argument("--sets", default="GCM-A1,GCM-A2,GCM-B1,GCM-B2,GCM-A3")
     t2.add_argument("--out", default="runs/table2")
+    t2.add_argument("--overwrite", action="store_true", help="redo runs whose directory holds a finished run of "
+                    "other settings (refused otherwise; finished runs of the same settings are always reused)")
     t2.add_argument("--workers", type=_positive(int, "--workers"), default=1)
     t2.add_argument("--scheduler", default=None, help="Dask scheduler address (tcp://host:8786)")
     t2.add_argument("--confinements", default="5,10,20,40", help="triaxial confinements, MPa")
@@ -108,6 +112,8 @@ def build_parser() -> argparse.ArgumentParser:
     t2.add_argument("--brazilian-rate", type=_positive(float, "--brazilian-rate"), default=None)
     st = sub.add_parser("study", help="error against run time over rate, layout, damping, resolution")
     st.add_argument("--out", default="runs/study")
+    st.add_argument("--overwrite", action="store_true", help="redo runs whose directory holds a finished run of "
+                    "other settings (refused otherwise; finished runs of the same settings are always reused)")
     st.add_argument("--params", default="GCM-A1")
     st.add_argument("--assembly", default="small", help="cylinder (default small; the full study: coarse)")
     st.add_argument("--disc", default="tiny-disc", help="Brazilian disc (the full study: brazilian-coarse)")
@@ -143,6 +149,8 @@ def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] == "render":
         return _render(argv[1:])
+    from . import provenance
+    recorded = provenance.set_command(["taichi-gcm", *argv])    # result.json's provenance.command
     try:
         args = build_parser().parse_args(argv)
         if args.command is None:
@@ -176,6 +184,8 @@ def main(argv=None) -> int:
         print(f"taichi-gcm: {'interrupted' if isinstance(exc, Interrupted) else 'run failed'}: {exc}",
               file=sys.stderr)
         return EXIT_INTERRUPTED if isinstance(exc, Interrupted) else EXIT_FAIL
+    finally:
+        provenance.reset_command(recorded)
 
 
 def _render(argv) -> int:
@@ -202,22 +212,31 @@ def _run(args) -> int:
                          alpha=args.alpha, stop_fraction=args.stop_fraction, max_strain=args.max_strain,
                          max_steps=args.max_steps, record_every=args.record_every,
                          allow_fast_rate=args.allow_fast_rate)
-    out = Path(args.out) if args.out else default_run_dir(args.test, args.params)
+    out = _out_dir(args.out) if args.out is not None else default_run_dir(args.test, args.params)
     # one implementation with taichi_gcm.run_test: every input checked before Taichi or genesis
     result = run_in_dir(request, out, arch=args.arch, threads=args.threads, progress=not args.no_progress,
-                        checkpoint_every=args.checkpoint_every, snapshot_every=args.snapshot_every)
+                        checkpoint_every=args.checkpoint_every, snapshot_every=args.snapshot_every,
+                        overwrite=args.overwrite)
     return _report(args, out, result, f"{args.test} {request.params}")
+
+
+def _out_dir(text: str, flag: str = "--out") -> Path:
+    if not text.strip():
+        raise InputError(f"{flag} is empty: give a directory")
+    return Path(text)
 
 
 def _resume(args) -> int:
     from .backend import check_threads
     from .labrun import check_resume_dir, resume_run
+    from .rundir import locked
     check_threads(args.threads)
     out = check_resume_dir(args.run_dir)
-    from .backend import init
-    init(arch=args.arch, threads=args.threads)
-    result = resume_run(out, progress=not args.no_progress,
-                        say=lambda line: print(f"taichi-gcm: {line}", file=sys.stderr))
+    with locked(out, note="resume"):                        # refused while another process writes it
+        from .backend import init
+        init(arch=args.arch, threads=args.threads)
+        result = resume_run(out, progress=not args.no_progress,
+                            say=lambda line: print(f"taichi-gcm: {line}", file=sys.stderr))
     return _report(args, out, result, f"{result['test']} {result['params']}")
 
 
@@ -247,8 +266,8 @@ def _table2(args) -> int:
     from .campaign import check_campaign
     from .labrun import check_out_dir
     check_campaign(settings, args.workers, args.scheduler)  # every run's inputs, before the first starts
-    check_out_dir(args.out)
-    table = run_campaign(settings, args.out, workers=args.workers, scheduler=args.scheduler)
+    check_out_dir(_out_dir(args.out))
+    table = run_campaign(settings, args.out, workers=args.workers, scheduler=args.scheduler, overwrite=args.overwrite)
     try:
         from taichi_gcm.render import plot_envelope
         for name, row in table["sets"].items():
@@ -275,8 +294,8 @@ def _study(args) -> int:
     from .labrun import check_out_dir
     from .study import check_study
     check_study(s)                                          # every run's inputs, before --out is made
-    check_out_dir(args.out)
-    study = run_study(s, args.out)
+    check_out_dir(_out_dir(args.out))
+    study = run_study(s, _out_dir(args.out), overwrite=args.overwrite)
     try:
         from taichi_gcm.render.study_plot import plot_study
         plot_study(study, Path(args.out) / "study.png")

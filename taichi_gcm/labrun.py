@@ -3,6 +3,7 @@ build the scene, run the protocol. Shared by the CLI and the Table 2 campaign.""
 from __future__ import annotations
 
 import math
+from contextlib import nullcontext
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -11,6 +12,9 @@ from .errors import InputError
 from .layouts import MAX_POINTS_PER_BOND
 from .materials import SET_ASSEMBLY, Material, parameter_set
 from .protocol import LoadSettings, run_lab_test
+from .provenance import call_repr, collect, resumed
+from .provenance import command as provenance_command
+from .rundir import check_fresh, claim_fresh, locked
 from .scenes.labtest import SceneSettings, build_scene
 
 
@@ -206,14 +210,18 @@ def check_out_dir(out_dir) -> Path:
 
 
 def run_request(req: RunRequest, out_dir, progress: bool = False, checkpoint_every: int | None = None,
-                snapshot_every: int | None = None) -> dict:
+                snapshot_every: int | None = None, overwrite: bool = False, command=None) -> dict:
     """Validate, make (or load) the assembly, build the scene and run the protocol;
     ``checkpoint_every`` steps, write a checkpoint into ``out_dir/checkpoints``;
-    ``snapshot_every`` loading steps, the particle state into ``out_dir/snapshots``."""
+    ``snapshot_every`` loading steps, the particle state into ``out_dir/snapshots``.
+    ``out_dir`` must not hold an earlier run unless ``overwrite`` (which removes it), and
+    is locked while the run writes it (rundir). ``command``: what asked for the run, for
+    result.json's provenance (default: the CLI's command line, or this call)."""
     checked = check_request(req, checkpoint_every)
     check_snapshot_every(req, snapshot_every)
     if out_dir is not None:
         check_out_dir(out_dir)
+        check_fresh(out_dir, overwrite)                      # before genesis; again under the lock
     elif checkpoint_every or snapshot_every:
         raise InputError("checkpoints and snapshots need a run directory (--out)")
     assembly = load_assembly(checked.assembly_name)
@@ -222,16 +230,19 @@ def run_request(req: RunRequest, out_dir, progress: bool = False, checkpoint_eve
     scene = build_scene(req.test, assembly.x, assembly.r, assembly.edges, assembly.geometry, checked.material,
                         scene_settings)
     label = dict(params=checked.material.name, assembly=checked.assembly_name)
+    prov = collect(command or provenance_command(call_repr("taichi_gcm.labrun.run_request", req)),
+                   checked.material)
     checkpointer = None
     if checkpoint_every:
         from .checkpoint import CKPT_DIR, Checkpointer
         recipe = dict(test=req.test, request=asdict(req), material=asdict(checked.material),
                       scene=asdict(scene_settings), load=asdict(checked.load), label=label,
-                      geometry=assembly.geometry, snapshot_every=snapshot_every or 0)
+                      geometry=assembly.geometry, snapshot_every=snapshot_every or 0, provenance=prov)
         checkpointer = Checkpointer(Path(out_dir) / CKPT_DIR, checkpoint_every, recipe,
                                     dict(x=assembly.x, r=assembly.r, edges=assembly.edges))
-    return run_lab_test(scene, checked.load, out_dir, label=label, progress=progress, checkpointer=checkpointer,
-                        snapshot_every=snapshot_every or 0)
+    with claim_fresh(out_dir, overwrite, note=f"{req.test} run") if out_dir is not None else nullcontext():
+        return run_lab_test(scene, checked.load, out_dir, label=label, progress=progress, checkpointer=checkpointer,
+                            snapshot_every=snapshot_every or 0, provenance=prov)
 
 
 def check_resume_dir(run_dir) -> Path:
@@ -249,6 +260,14 @@ def check_resume_dir(run_dir) -> Path:
 
 
 def resume_run(run_dir, progress: bool = False, say=None) -> dict:
+    """Continue a run from its newest intact checkpoint (``_resume_run``), holding the
+    run directory's lock: refused while another process writes it."""
+    check_resume_dir(run_dir)                            # a missing directory is not made by the lock
+    with locked(run_dir, note="resume"):
+        return _resume_run(run_dir, progress, say)
+
+
+def _resume_run(run_dir, progress: bool = False, say=None) -> dict:
     """Continue a run from the newest intact checkpoint in ``run_dir/checkpoints`` (an
     older one when the newest is truncated or corrupt). The continued run writes the
     same history.csv, cracks.csv and result.json (but wall time) as an uninterrupted
@@ -288,5 +307,7 @@ def resume_run(run_dir, progress: bool = False, say=None) -> dict:
     with open(run_dir / CKPT_DIR / "resume.log", "a") as fh:
         fh.write(f"resumed from {ckpt.path.name} (step {ckpt.step})"
                  + "".join(f"; skipped {why}" for why in skipped) + "\n")
+    r["provenance"] = resumed(r.get("provenance"), provenance_command(call_repr("taichi_gcm.labrun.resume_run",
+                                                                                str(run_dir))), ckpt.step)
     return run_lab_test(scene, load, run_dir, label=r["label"], progress=progress, checkpointer=checkpointer,
-                        resume=ckpt, snapshot_every=int(r.get("snapshot_every", 0)))
+                        resume=ckpt, snapshot_every=int(r.get("snapshot_every", 0)), provenance=r["provenance"])

@@ -16,8 +16,8 @@ cracking started, or at the strain / step cap. Measurements are recorded every
 from __future__ import annotations
 
 import math
+import os
 import signal
-import sys
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -27,6 +27,9 @@ import numpy as np
 from . import kernels as K
 from .errors import GcmError, InputError
 from .measure import brazilian_strength, elastic_constants, radial_strain
+from .progress import Progress
+from .provenance import call_repr, collect, command, runtime
+from .rundir import locked
 from .runio import HistoryWriter, SnapshotWriter, clear_snapshots, write_cracks, write_json, write_particles
 from .scenes.labtest import LabScene
 from .solver import Solver
@@ -107,36 +110,30 @@ class LoadSettings:
             raise InputError("record_every must be >= 1")
 
 
-class Progress:
-    """One status line on stderr, refreshed at most twice a second."""
-
-    def __init__(self, enabled: bool, label: str):
-        self.enabled, self.label, self._last = enabled, label, 0.0
-
-    def show(self, text: str, force: bool = False) -> None:
-        now = time.time()
-        if self.enabled and (force or now - self._last > 0.5):
-            self._last = now
-            sys.stderr.write(f"\r[{self.label}] {text}\033[K")
-            sys.stderr.flush()
-
-    def done(self) -> None:
-        if self.enabled:
-            sys.stderr.write("\n")
-
-
 class Interrupted(GcmError):
     """The run was stopped by the user (SIGINT/SIGTERM); its history is on disk."""
 
 
-def run_lab_test(scene: LabScene, load: LoadSettings = LoadSettings(), out_dir=None,
-                 label: dict | None = None, progress: bool = False, snapshot_every: int = 0,
-                 checkpointer=None, resume=None) -> dict:
+def run_lab_test(scene: LabScene, load: LoadSettings = LoadSettings(), out_dir=None, **options) -> dict:
+    """Run the scene's protocol (options and outputs: ``_run_lab_test``) holding the lock
+    of ``out_dir`` (rundir.locked: one process writes a run directory at a time)."""
+    if out_dir is None:
+        return _run_lab_test(scene, load, None, **options)
+    with locked(out_dir, note=f"{scene.test} run"):
+        return _run_lab_test(scene, load, out_dir, **options)
+
+
+def _run_lab_test(scene: LabScene, load: LoadSettings = LoadSettings(), out_dir=None,
+                  label: dict | None = None, progress: bool = False, snapshot_every: int = 0,
+                  checkpointer=None, resume=None, provenance: dict | None = None) -> dict:
     """Run the scene's protocol; write the run directory if ``out_dir``; return result.
 
     ``checkpointer`` (taichi_gcm.checkpoint.Checkpointer) writes the whole state every
     ``checkpointer.every`` steps (and when interrupted); ``resume`` (a Checkpoint of this
     scene) continues from it, bit for bit as if the run had never stopped.
+    ``progress``: a bar or plain lines on stderr (taichi_gcm.progress); ``out_dir/run.log``
+    gets the plain lines either way. ``provenance`` (taichi_gcm.provenance.collect; made
+    here when None) goes into result.json.
     ``snapshot_every`` N > 0 saves the particle state every N loading steps (and at the
     start of loading) to ``out_dir/snapshots/step_XXXXXXXX.npz`` (runio.SnapshotWriter).
     """
@@ -156,7 +153,15 @@ def run_lab_test(scene: LabScene, load: LoadSettings = LoadSettings(), out_dir=N
             clear_snapshots(out)
     solver = Solver(scene.model, sync_every=load.record_every)
     history = HistoryWriter(out / "history.csv" if out is not None else None)
-    bar = Progress(progress, scene.test)
+    if provenance is None:
+        provenance = collect(command(call_repr("taichi_gcm.protocol.run_lab_test", scene.test, load)),
+                             scene.model.material)
+    bar = Progress(scene.test, enabled=progress, log_path=out / "run.log" if out is not None else None,
+                   append=resume is not None)
+    bar.start(f"{scene.test} {', '.join(f'{k} {v}' for k, v in (label or {}).items())}: pid {os.getpid()}, "
+              f"host {provenance.get('host')}, taichi-gcm {provenance.get('taichi_gcm')}, "
+              f"arch {provenance.get('arch')}, command {provenance.get('command')}"
+              + (f"; resumed from step {resume.step}" if resume is not None else ""))
     t0 = time.time()
     stop = {"signal": None}
     driver = _Driver(scene, solver, load, history, bar, stop, checkpointer, t0)
@@ -167,7 +172,9 @@ def run_lab_test(scene: LabScene, load: LoadSettings = LoadSettings(), out_dir=N
             driver.restore(resume)
         except BaseException:
             history.close()
+            bar.done("failed: the checkpoint could not be restored")
             raise
+        bar.offset_s = driver.elapsed_before
 
     def on_signal(signum, _frame):
         stop["signal"] = signum
@@ -180,13 +187,17 @@ def run_lab_test(scene: LabScene, load: LoadSettings = LoadSettings(), out_dir=N
         status = driver.reason
     except Interrupted:
         status = "interrupted"
+    except BaseException as exc:
+        bar.done(f"failed at step {solver.state.step}: {type(exc).__name__}: {exc}")
+        raise
     finally:
         for s, h in old.items():
             signal.signal(s, h)
         history.close()
-        bar.done()
     wall_s = driver.elapsed()
     result = _result(scene, load, solver, history, wall_s, status, label or {})
+    result["settings"]["arch"] = runtime()["arch"]           # the arch that ran, after any fallback
+    result["provenance"] = provenance
     if scene.test == "triaxial" and load.confinement > 0:
         window = driver.iso_window
         result["isotropic"] = dict(steps=driver.iso_steps, worst_group_error=driver.err_groups,
@@ -203,6 +214,9 @@ def run_lab_test(scene: LabScene, load: LoadSettings = LoadSettings(), out_dir=N
                 f"measured so far; no result.json was written{tip}\n")
         else:
             write_json(out / "result.json", result)
+    bar.done(f"{status} at step {solver.state.step} after {wall_s:.1f} s; "
+             + ("no result.json (interrupted)" if status == "interrupted" else
+                "result.json written" if out is not None else "no run directory"))
     if status == "interrupted":
         raise Interrupted(f"run interrupted at step {solver.state.step}"
                           + (f"; partial history in {out}" if out is not None else ""))
@@ -406,6 +420,12 @@ class _Driver:
         self.snapshot()
         self.phase = "loading"
 
+    def fraction_of_cap(self, strain: float) -> float:
+        """How far the loading is towards its strain or step cap (the nearer one)."""
+        ld = self.ld
+        steps = self.load_steps / ld.max_steps if ld.max_steps else 0.0
+        return max(strain / ld.max_strain_for(self.sc.test), steps, 0.0)
+
     def load(self):
         st, ld = self.sv.state, self.ld
         while True:
@@ -417,7 +437,8 @@ class _Driver:
             self.peak = max(self.peak, stress)
             ten, she = self.sv.crack_counts()
             self.bar.show(f"step {st.step}  strain {strain * 100:.3f}%  stress {stress / 1e6:.1f} MPa  "
-                          f"peak {self.peak / 1e6:.1f}  cracks {ten}t/{she}s")
+                          f"peak {self.peak / 1e6:.1f}  cracks {ten}t/{she}s",
+                          fraction=self.fraction_of_cap(strain))
             if cracks > 0 and self.peak > 0 and stress < ld.stop_fraction * self.peak:
                 self.reason = "post-peak"
                 break

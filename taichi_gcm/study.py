@@ -19,6 +19,7 @@ from .campaign import PAPER_TABLE2
 from .labtests import BRAZILIAN, UNIAXIAL, lab_test
 from .resources import package_dir
 from .labrun import RunRequest, run_request
+from .rundir import check_campaign_dir, locked, stale_results
 from .runio import atomic_write, write_json
 
 METRICS = ("E_GPa", "nu", "qu_MPa", "sigma_t_MPa")
@@ -83,36 +84,50 @@ def check_study(s: StudySettings) -> None:
                 check_request(req)
 
 
-def _measure(s: StudySettings, setting: dict, out: Path) -> dict:
+def _measure(s: StudySettings, setting: dict, out: Path, overwrite: bool = False) -> dict:
     if setting["precision"] != "f64":
         return dict(supported=False, reason="positions and accumulated point displacements need f64 "
                     "(SPEC §3: a quasi-static step moves a particle ~1e-9 m, below f32 resolution)")
     tag = f"{setting['assembly']}-{setting['layout']}-r{setting['rate']:g}-a{setting['alpha']:g}"
     uni = _run_or_reuse(RunRequest(test="uniaxial", params=s.params, assembly=setting["assembly"],
                                    layout=setting["layout"], rate=UNIAXIAL.rate * setting["rate"],
-                                   alpha=setting["alpha"]), out / f"uni-{tag}")
+                                   alpha=setting["alpha"]), out / f"uni-{tag}", overwrite)
     bra = _run_or_reuse(RunRequest(test="brazilian", params=s.params, assembly=s.disc, layout=setting["layout"],
-                                   rate=BRAZILIAN.rate * setting["rate"], alpha=setting["alpha"]), out / f"bra-{tag}")
+                                   rate=BRAZILIAN.rate * setting["rate"], alpha=setting["alpha"]), out / f"bra-{tag}",
+                        overwrite)
     return dict(supported=True, E_GPa=uni.get("E_GPa"), nu=uni.get("nu"), qu_MPa=uni["peak_MPa"],
                 sigma_t_MPa=bra["sigma_t_MPa"], wall_s=uni["wall_s"] + bra["wall_s"],
                 steps=uni["steps"] + bra["steps"])
 
 
-def _run_or_reuse(req: RunRequest, run_dir: Path) -> dict:
+def _run_or_reuse(req: RunRequest, run_dir: Path, overwrite: bool = False) -> dict:
     """A finished run of this very request already in ``run_dir`` (a restarted study) is
-    reused with its own wall time; otherwise the run is made."""
+    reused with its own wall time; otherwise the run is made (replacing an unfinished
+    one; a finished run of other settings only with ``overwrite``)."""
     from .campaign import finished_result
-    return finished_result(req, run_dir) or run_request(req, run_dir)
+    reused = finished_result(req, run_dir)
+    if reused is not None:
+        return reused
+    stale_results([run_dir], overwrite)
+    return run_request(req, run_dir, overwrite=True)
 
 
-def run_study(s: StudySettings, out_dir, log=print) -> dict:
-    out = Path(out_dir)
+def run_study(s: StudySettings, out_dir, log=print, overwrite: bool = False) -> dict:
+    """Run (or reuse, restarted) every setting of the study; write study.json and study.md.
+    ``out_dir`` is locked while the study runs; run directories holding a finished run
+    of other settings are refused unless ``overwrite`` (rundir)."""
+    check_campaign_dir(out_dir, overwrite)
+    with locked(out_dir, note="study"):
+        return _run_study(s, Path(out_dir), log, overwrite)
+
+
+def _run_study(s: StudySettings, out: Path, log, overwrite: bool) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     rows, cache = [], {}
     for knob, setting in plan(s):
         key = tuple(sorted(setting.items()))
         if key not in cache:
-            cache[key] = _measure(s, setting, out)
+            cache[key] = _measure(s, setting, out, overwrite)
             log(f"{knob:10s} {setting}: {cache[key]}")
         rows.append(dict(knob=knob, setting=setting, **cache[key]))
     ref = rows[0]

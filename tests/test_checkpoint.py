@@ -28,6 +28,8 @@ OUTPUTS = ("history.csv", "cracks.csv", "particles.npz")
 def result_without_wall_time(run_dir):
     res = json.loads((Path(run_dir) / "result.json").read_text())
     assert res.pop("wall_s") > 0
+    for key in ("command", "started_utc", "resumes"):          # how and when each segment was started
+        res["provenance"].pop(key, None)
     return res
 
 
@@ -146,8 +148,9 @@ def test_a_model_that_does_not_match_the_checkpoint_is_refused(checkpointed_run,
 def test_fresh_run_clears_an_earlier_runs_checkpoints(checkpointed_run, tmp_path, assembly_cache):
     copy_checkpoints(checkpointed_run, tmp_path)
     (tmp_path / "checkpoints" / "resume.log").write_text("resumed from ckpt-0000000800.ckpt (step 800)\n")
-    assert main([*run_args(100), "--out", str(tmp_path)]) == 0
-    assert list((tmp_path / "checkpoints").iterdir()) == []
+    assert main([*run_args(100), "--out", str(tmp_path)]) == 2              # an unfinished run: kept
+    assert main([*run_args(100), "--out", str(tmp_path), "--overwrite"]) == 0
+    assert not (tmp_path / "checkpoints").exists() or list((tmp_path / "checkpoints").iterdir()) == []
 
 
 # ---------------------------------------------------------------------- the file format
@@ -209,5 +212,6 @@ def test_every_piece_of_run_state_is_checkpointed_or_derived(tiny):
     arrays, meta = C.solver_arrays(sv)
     assert {k.split("/", 1)[1] for k in arrays if k.startswith("state/")} == set(sv.state.nd)
     driver = _Driver(sc, sv, LoadSettings(confinement=1e6), HistoryWriter(None), None, {})
-    derived = {"sc", "sv", "ld", "hist", "bar", "stop", "ckpt", "t0", "elapsed_before", "radius", "area", "rate"}
+    derived = {"sc", "sv", "ld", "hist", "bar", "stop", "ckpt", "snapshots", "t0", "elapsed_before", "radius", "area",
+               "rate"}
     assert set(vars(driver)) == derived | set(_Driver.SCALARS) | set(_Driver.ARRAYS)
