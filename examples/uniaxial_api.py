@@ -17,8 +17,8 @@ import taichi_gcm
 if __name__ == "__main__":
     out = sys.argv[1] if len(sys.argv) > 1 else "runs/uniaxial-api"
     max_steps = os.environ.get("TAICHI_GCM_EXAMPLE_MAX_STEPS")
-    res = taichi_gcm.run_test("uniaxial", assembly="tiny", params="GCM-A1", out=out,
-                              max_steps=int(max_steps) if max_steps else None)
+    res = taichi_gcm.run_test("uniaxial", assembly="tiny", params="GCM-A1", out=out, overwrite=True,
+                              max_steps=int(max_steps) if max_steps else None)   # overwrite: rerun into out
     print(res.summary())
     strain, stress = res.stress_strain()                # NumPy arrays, one value per record
     print(f"{strain.size} records; peak {stress.max():.1f} MPa at strain {res.strain_at_peak:.3%}")

@@ -160,6 +160,7 @@ def test_example_script_runs(tmp_path, monkeypatch, capsys, assembly_cache):
     monkeypatch.setenv("TAICHI_GCM_EXAMPLE_MAX_STEPS", "500")
     monkeypatch.setattr(sys, "argv", ["uniaxial_api.py", str(tmp_path / "run")])
     runpy.run_path(str(EXAMPLES / "uniaxial_api.py"), run_name="__main__")
+    runpy.run_path(str(EXAMPLES / "uniaxial_api.py"), run_name="__main__")     # a rerun replaces the run
     out = capsys.readouterr().out
     for name in ("crack_map.png", "crack_map_peak.png", "stress_strain.png"):
         assert _png(tmp_path / "run" / name) and f"wrote {tmp_path / 'run' / name}" in out
