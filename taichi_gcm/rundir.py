@@ -201,11 +201,14 @@ def _flock(fd: int) -> bool:
 
 def _acquire(run_dir: Path, note: str) -> RunLock:
     created = not run_dir.exists()
-    run_dir.mkdir(parents=True, exist_ok=True)
     path = run_dir / LOCK_NAME
     me = socket.gethostname()
     for _ in range(100):
-        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+        try:
+            run_dir.mkdir(parents=True, exist_ok=True)
+            fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+        except OSError as exc:
+            raise InputError(f"{run_dir}: cannot write its lock file {path} ({exc.strerror or exc})") from None
         try:
             if not _flock(fd):
                 # no flock here: trust the PID in the file (a small race between two starts
