@@ -19,6 +19,7 @@ the state evolves exactly as in a real run. Also timed on the same state:
 """
 
 import argparse
+import dataclasses
 import json
 import os
 import sys
@@ -49,22 +50,21 @@ def main(argv=None) -> int:
     from benchmarks.specimens import specimen
 
     @ti.kernel
-    def k_integrate(bond_const: h.f2, particle_const: h.f2, particle_kind: h.i, csr: h.i,
+    def k_integrate(particle_const: h.f2, particle_kind: h.i, csr: h.i,
                     wall_geom: nd_v3_2, wall_const: nd_f2, contact_const: nd_f, dt: ti.f64, alpha: ti.f64,
-                    max_move: ti.f64, step: ti.i32, quasi_static: ti.template(), has_walls: ti.template(),
-                    has_contacts: ti.template(), particle: h.v3_2, bond_vec: h.v3_2, wall: nd_v3_2,
-                    wall_load: nd_f2, flags: nd_i, contact_vec: nd_v3_2, contact_csr: nd_i, wall_lists: nd_i):
-        K.integrate_phase(csr, bond_const, bond_vec, contact_csr, contact_vec, contact_const, has_contacts,
-                          particle_const, particle_kind, wall_geom, wall_const, dt, alpha, max_move, step,
-                          quasi_static, has_walls, False, False, False, False, particle, wall, flags, wall_load,
-                          wall_lists)
+                    max_move: ti.f64, step: ti.i32, features: ti.template(), particle: h.v3_2, bond_vec: h.v3_2,
+                    wall: nd_v3_2, wall_load: nd_f2, flags: nd_i, contact_vec: nd_v3_2, contact_csr: nd_i,
+                    wall_lists: nd_i):
+        K.integrate_phase(csr, bond_vec, contact_csr, contact_vec, contact_const, particle_const, particle_kind,
+                          wall_geom, wall_const, dt, alpha, max_move, step, features, particle, wall, flags,
+                          wall_load, wall_lists)
 
     @ti.kernel
     def k_bond(bond_ab: h.i2, bond_const: h.f2, layout: h.f2, particle_const: h.f2, particle: h.v3_2,
-               dt: ti.f64, step: ti.i32, n_points: ti.template(), bilinear: ti.template(),
+               dt: ti.f64, step: ti.i32, features: ti.template(),
                bond_vec: h.v3_2, point_f: h.f3, point_int: h.i3, flags: nd_i, log: nd_f2):
-        K.bond_phase(bond_ab, bond_const, layout, particle_const, particle, dt, step, n_points, bilinear,
-                     False, bond_vec, point_f, point_int, flags, log)
+        K.bond_phase(bond_ab, bond_const, layout, particle_const, particle, dt, step, features,
+                     bond_vec, point_f, point_int, flags, log)
 
     @ti.kernel
     def k_contact(contact_pair: nd_i2, contact_const: nd_f, particle_const: h.f2, particle: h.v3_2,
@@ -80,17 +80,20 @@ def main(argv=None) -> int:
     st = sv.state
     st.set_wall_velocity([scene.top], [[0.0, 0.0, -0.25e-8]])
     sv.step(200)
-    mn, sn = m.nd, st.nd
+    mn, sn = sv.model_arrays, st.nd
+    # the phases on their own: parallel loops, no servo or applied forces (as before Features)
+    phase_features = dataclasses.replace(sv.features, serial=False, servo=False, external=False)
 
     def integrate(walls=True):
-        k_integrate(mn["bond_const"], mn["particle_const"], mn["particle_kind"], mn["csr"], mn["wall_geom"],
-                    mn["wall_const"], mn["contact_const"], m.dt, m.alpha, m.max_move, st.step, m.quasi_static,
-                    walls and m.n_walls > 0, m.contacts, sn["particle"], sn["bond_vec"], sn["wall"],
+        k_integrate(mn["particle_const"], mn["particle_kind"], mn["csr"], mn["wall_geom"],
+                    mn["wall_const"], mn["contact_const"], m.dt, m.alpha, m.max_move, st.step,
+                    dataclasses.replace(phase_features, walls=walls and m.n_walls > 0), sn["particle"],
+                    sn["bond_vec"], sn["wall"],
                     sn["wall_load"], sn["flags"], sn["contact_vec"], sn["contact_csr"], sn["wall_lists"])
 
     def bonds():
         k_bond(mn["bond_ab"], mn["bond_const"], mn["layout"], mn["particle_const"], sn["particle"], m.dt,
-               st.step + 1, m.n_points, m.bilinear, sn["bond_vec"], sn["point_f"], sn["point_int"],
+               st.step + 1, phase_features, sn["bond_vec"], sn["point_f"], sn["point_int"],
                sn["flags"], sn["log"])
 
     def contacts():

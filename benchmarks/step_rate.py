@@ -281,7 +281,8 @@ def main(argv=None) -> int:
     p.add_argument("--worker", help=argparse.SUPPRESS)
     p.add_argument("--specimens", nargs="+", default=list(SPECIMENS), choices=SPECIMENS)
     p.add_argument("--layouts", nargs="+", default=["pcm", "gcm5"])
-    p.add_argument("--precisions", nargs="+", default=["f64", "f32"], choices=["f64", "f32"])
+    p.add_argument("--precisions", nargs="+", default=["f64"], choices=["f64"],
+                   help="f64 only: backend.init refuses f32 (typed f32 storage is future work)")
     p.add_argument("--threads", nargs="+", type=int, default=[1, 2])
     p.add_argument("--storages", nargs="+", default=["auto"],
                    choices=["auto", "ndarray", "fields", "fields-aos", "fields-soa"],

@@ -26,8 +26,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from scipy.spatial import Delaunay
 
-from .errors import InputError
+from .errors import GcmError, InputError
 
 FORMAT = "taichi-gcm-assembly-1"
 
@@ -259,3 +260,27 @@ def _jsonable(value):
     if isinstance(value, np.generic):
         return value.item()
     return value
+
+
+def delaunay_edges(x):
+    """Unique edges (M, 2) int64, i < j, of the Delaunay tetrahedra of the centres x (N, 3),
+    sorted (genesis step 5, the cube scene); refuses points Qhull left out (coplanar)."""
+    tri = Delaunay(x)
+    if len(tri.coplanar):
+        raise GcmError(f"Delaunay left {len(tri.coplanar)} particles out of the triangulation (coplanar)")
+    e = tri.simplices[:, [[0, 1], [0, 2], [0, 3], [1, 2], [1, 3], [2, 3]]].reshape(-1, 2)
+    e = np.sort(e, axis=1).astype(np.int64)
+    key = np.unique(e[:, 0] * len(x) + e[:, 1])
+    return np.stack([key // len(x), key % len(x)], axis=1)
+
+
+def lattice_cube(n_side: int, radius: float = 1e-3, jitter: float = 0.05, seed: int = 0):
+    """Centres (n^3, 3) of a jittered simple-cubic lattice of spacing 2*radius, equal radii,
+    and the Delaunay edges (M,2) of the centres. Jitter (fraction of the radius) breaks
+    the lattice's degenerate Delaunay tetrahedra."""
+    rng = np.random.default_rng(seed)
+    g = np.arange(n_side) * 2.0 * radius
+    x = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
+    x = x + rng.uniform(-jitter, jitter, x.shape) * radius
+    r = np.full(len(x), radius)
+    return x, r, delaunay_edges(x)

@@ -66,20 +66,24 @@ def init(arch: str = "cpu", threads: int | None = None, precision: str = "f64",
 
     arch      : "cpu" (default), "cuda" or "gpu"
     threads   : CPU threads (default: all cores, or $TAICHI_GCM_THREADS)
-    precision : "f64" (default) or "f32" for the default float type; positions and
-                accumulated displacements are always f64 (SPEC section 3)
+    precision : "f64", the only one: every kernel and array is f64 (SPEC section 3:
+                positions cannot be f32); "f32" is refused
     A second call with the same settings is a no-op; with other settings it
     re-initialises Taichi, which invalidates every existing scene.
     """
     if arch not in _ARCHS:
         raise InputError(f"unknown Taichi arch {arch!r}; use one of cpu, cuda, gpu")
-    if precision not in ("f64", "f32"):
-        raise InputError(f"unknown precision {precision!r}; use f64 or f32")
+    if precision == "f32":
+        raise InputError("precision 'f32' is not supported: the engine is f64 (every kernel and array; SPEC "
+                         "section 3: a quasi-static step moves a particle below f32's resolution); typed f32 "
+                         "storage (e.g. point forces) is future work and must be shown by the error-vs-run-time study")
+    if precision != "f64":
+        raise InputError(f"unknown precision {precision!r}; the engine is f64")
     threads = env_threads() if threads is None else check_threads(threads)
     if _state["arch"] == arch and _state["fp"] == precision:
         return arch
     kwargs = dict(arch=getattr(ti, _ARCHS[arch]),
-                  default_fp=ti.f64 if precision == "f64" else ti.f32,
+                  default_fp=ti.f64,
                   default_ip=ti.i32, fast_math=False, random_seed=seed,
                   debug=debug, log_level=ti.WARN, offline_cache=True)
     if threads is not None and _ARCHS[arch] == "cpu":

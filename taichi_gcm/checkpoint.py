@@ -37,7 +37,8 @@ import numpy as np
 import taichi as ti
 
 from .errors import InputError
-from .model import State, to_nd, vector_width
+from . import schema
+from .model import State, to_nd
 from .runio import atomic_write
 from .solver import CRACK_DTYPE
 
@@ -241,7 +242,8 @@ def clear(ckpt_dir, temporaries_only: bool = False) -> None:
 
 # ---------------------------------------------------------------------- engine state
 def model_digest(model) -> dict:
-    """SHA-256 of every Model array (with shape and dtype) and the Model's scalars."""
+    """SHA-256 of every Model array (with shape and dtype), the Model's scalars and its
+    compiled features (features.Features, the record the kernels are specialised on)."""
     out = {}
     for name, nd in sorted(model.nd.items()):
         a = np.ascontiguousarray(nd.to_numpy())
@@ -249,8 +251,8 @@ def model_digest(model) -> dict:
         h.update(a.tobytes())
         out[name] = h.hexdigest()
     out["scalars"] = [model.mode, float(model.dt), float(model.alpha), float(model.max_move), model.n_particles,
-                      model.n_bonds, model.n_points, model.n_walls, bool(model.bilinear), bool(model.servo),
-                      bool(model.contacts), bool(model.external_forces)]
+                      model.n_bonds, model.n_points, model.n_walls]
+    out["features"] = model.features.as_dict()
     return out
 
 
@@ -260,8 +262,8 @@ def solver_arrays(solver) -> tuple[dict, dict]:
     for name, nd in solver.state.nd.items():
         a = nd.to_numpy()
         arrays[f"state/{name}"] = a
-        layout[name] = int(vector_width(nd) > 0)  # trailing axes that are a Taichi vector
-    arrays["solver/reconstructed"] = solver._reconstructed
+        layout[name] = int(schema.vector_width(name) > 0)  # trailing axis a Taichi vector (schema.py)
+    arrays["solver/reconstructed"] = solver.reconstructed
     meta = dict(step=int(solver.state.step), rebuilds=int(solver.rebuilds), overruns=int(solver.overruns),
                 sync_every=int(solver.sync_every), state_layout=layout)
     return arrays, meta
@@ -279,12 +281,10 @@ def restore_solver(solver, ckpt: Checkpoint) -> None:
         if a.dtype not in _TI_DTYPES:
             raise CheckpointError(f"{ckpt.path}: state array {name} has unsupported dtype {a.dtype}")
         nd[name] = to_nd(a, _TI_DTYPES[a.dtype], a.shape[-1] if vec_axes else 0)
-    solver.state = State(nd, step=int(meta["step"]))
-    solver.rebuilds, solver.overruns = int(meta["rebuilds"]), int(meta["overruns"])
     rec = arrays["solver/reconstructed"]
     if rec.dtype != CRACK_DTYPE:
         raise CheckpointError(f"{ckpt.path}: reconstructed crack records have dtype {rec.dtype}")
-    solver._reconstructed = rec.copy()
+    solver.restore(State(nd, step=int(meta["step"])), meta["rebuilds"], meta["overruns"], rec)
 
 
 class Checkpointer:

@@ -33,9 +33,9 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial import Delaunay, cKDTree
+from scipy.spatial import cKDTree
 
-from .assembly import Assembly, vessel_of, vessel_volume, wall_gaps
+from .assembly import Assembly, delaunay_edges, vessel_of, vessel_volume, wall_gaps
 from .errors import GcmError, InputError
 from .packing import Packing, grow_floaters, insert_half_radius
 from .specimen import SpecimenSpec, resolve_assembly_spec
@@ -53,17 +53,6 @@ OUTSIDE_TOL = 1e-3           # a sphere protruding through a wall by > 1e-3 R is
 _log = logging.getLogger("taichi_gcm.genesis")
 
 
-def _delaunay_edges(x):
-    """Unique edges (i < j) of the Delaunay tetrahedra of the centres, sorted."""
-    tri = Delaunay(x)
-    if len(tri.coplanar):
-        raise GcmError(f"Delaunay left {len(tri.coplanar)} particles out of the triangulation (coplanar)")
-    e = tri.simplices[:, [[0, 1], [0, 2], [0, 3], [1, 2], [1, 3], [2, 3]]].reshape(-1, 2)
-    e = np.sort(e, axis=1).astype(np.int64)
-    key = np.unique(e[:, 0] * len(x) + e[:, 1])
-    return np.stack([key // len(x), key % len(x)], axis=1)
-
-
 def make_bonds(x, r, gap_ratio=SLIVER_GAP_RATIO, contact_tol=None):
     """Bonded pairs of step 5 and the filter's report.
 
@@ -74,7 +63,7 @@ def make_bonds(x, r, gap_ratio=SLIVER_GAP_RATIO, contact_tol=None):
     """
     if contact_tol is None:
         contact_tol = CONTACT_TOL * float(np.mean(r))
-    raw = _delaunay_edges(x)
+    raw = delaunay_edges(x)
     d = np.linalg.norm(x[raw[:, 1]] - x[raw[:, 0]], axis=1)
     rmin = np.minimum(r[raw[:, 0]], r[raw[:, 1]])
     gap = d - r[raw[:, 0]] - r[raw[:, 1]]

@@ -44,11 +44,11 @@ BOND_TURN_COS = 0.5
 
 @ti.func
 def bond_point(e, j, layout: ti.template(), R, c0n, c0s, c0t, csn, cst, ctn, cts, n, s, t, x0,
-               dt, step, kn, kn_t, ks, fnt, fsc, mu, law: ti.template(),
-               point_f: ti.template(), point_int: ti.template(), flags: ti.template(),
-               log: ti.template()):
-    """Local point j of bond e: kinematics (eq. 8-10), trial forces (eq. 11-12), the bond
-    ``law``'s point law, the crack record. Returns its contributions (Fn, Fs_s, Fs_t, t Fn, s Fn,
+               dt, step, consts, law: ti.template(), point_f: ti.template(), point_int: ti.template(),
+               flags: ti.template(), log: ti.template()):
+    """Local point j of bond e: kinematics (eq. 8-10), the bond ``law``'s point (trial
+    forces, eq. 11-12, and the point law, with the bond's ``consts`` from ``law.load``),
+    the crack record. Returns its contributions (Fn, Fs_s, Fs_t, t Fn, s Fn,
     s Fs_t - t Fs_s) to the bond's resultant."""
     pa = R * layout[j, 0]
     pb = R * layout[j, 1]
@@ -58,9 +58,8 @@ def bond_point(e, j, layout: ti.template(), R, c0n, c0s, c0t, csn, cst, ctn, cts
     vs = c0s + pb * cts
     vt = c0t + pa * cst
     U = point_f[e, j, PT_U] - vn * dt                           # approach > 0
-    kn_j = law.normal_stiffness(U, wj, kn, kn_t)
-    fs = vec2(point_f[e, j, PT_FS], point_f[e, j, PT_FT]) - (wj * ks * dt) * vec2(vs, vt)
-    Fn, fs, state, cracked = law.point(U, fs, point_int[e, j, PI_STATE], kn_j, wj * fnt, wj * fsc, mu)
+    Fn, fs, state, cracked = law.point(consts, wj, U, vec2(point_f[e, j, PT_FS], point_f[e, j, PT_FT]), vs, vt,
+                                       dt, point_int[e, j, PI_STATE])
     point_f[e, j, PT_U] = U
     point_f[e, j, PT_FS] = fs[0]
     point_f[e, j, PT_FT] = fs[1]
@@ -133,23 +132,18 @@ def bond_phase(bond_ab: ti.template(), bond_const: ti.template(), layout: ti.tem
         dwn = dw.dot(n)
         csn, cst = -dw.dot(t), dwn
         ctn, cts = dw.dot(s), -dwn
-        kn = bond_const[e, BC_KN]
-        kn_t = bond_const[e, BC_KN_T]
-        ks = bond_const[e, BC_KS]
-        fnt = bond_const[e, BC_FNT]
-        fsc = bond_const[e, BC_FS]
-        mu = bond_const[e, BC_MU]
+        consts = features.bond_law.load(bond_const, e)
         R = bond_const[e, BC_RB]
         acc = vec6(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         if ti.static(n_points <= UNROLL_POINTS):
             for j in ti.static(range(n_points)):
                 acc += bond_point(e, j, layout, R, c0n, c0s, c0t, csn, cst, ctn, cts, n, s, t, x0,
-                                  dt, step, kn, kn_t, ks, fnt, fsc, mu, features.bond_law,
+                                  dt, step, consts, features.bond_law,
                                   point_f, point_int, flags, log)
         else:
             for j in range(n_points):
                 acc += bond_point(e, j, layout, R, c0n, c0s, c0t, csn, cst, ctn, cts, n, s, t, x0,
-                                  dt, step, kn, kn_t, ks, fnt, fsc, mu, features.bond_law,
+                                  dt, step, consts, features.bond_law,
                                   point_f, point_int, flags, log)
         sum_fn, sum_fss, sum_fst, sum_bfn, sum_afn, sum_twist = acc[0], acc[1], acc[2], acc[3], acc[4], acc[5]
         F = sum_fn * n + sum_fss * s + sum_fst * t               # eq. 13-14, on B

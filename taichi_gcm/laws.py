@@ -1,4 +1,4 @@
-"""Every force law of the engine, as pure ``ti.func``s (and their host twins), in one place.
+"""Every force law of the engine, as pure ``ti.func``s, and the bond laws' host side, in one place.
 
 The kernels (kernels.py, contacts.py) do kinematics, gathers and bookkeeping and call
 these laws; they do not contain one. Each law has its equation here and its closed-form
@@ -10,8 +10,9 @@ signs and units as SPEC §1: compression positive, SI.
   constant columns, ``Material -> constants`` (eq. 19-20, eq. 18 stiffness sums), the
   point's normal stiffness, closed forms; chosen by ``bond_law_for(material)`` and
   compiled in through ``Features.bond_law``;
-* unbonded contact: ``unbonded_stiffness`` (eq. 19 with ``d0 = R_A + R_B``) and
-  ``unbonded_force`` (no tension, Coulomb);
+* unbonded contact: ``unbonded_stiffness`` (eq. 19 with ``d0 = R_A + R_B``; genesis'
+  NumPy twin is packing.contact_stiffness, which says why) and ``unbonded_force`` (no
+  tension, Coulomb);
 * wall: ``wall_overlap``, ``wall_contact`` (``k_w = factor E_c pi R``, SPEC §5);
 * motion: ``damped_increment`` (eqs. 1-3), ``scaled_mass`` (eq. 17-18 with the (1 + alpha)
   of docs/engine.md), ``servo_speed`` (the membrane and isotropic servo);
@@ -120,6 +121,36 @@ def normal_stiffness_bilinear(U: f64, w: f64, kn: f64, kn_t: f64) -> f64:
     return k
 
 
+@ti.func
+def gcm_load(bond_const: ti.template(), e):
+    """Bond e's constants the GCM point law reads, loaded once per bond:
+    (Kn, Kn tension, Ks, Fnt, Fs, mu) [N/m, N/m, N/m, N, N, -]."""
+    return ti.Vector([bond_const[e, S.BC_KN], bond_const[e, S.BC_KN_T], bond_const[e, S.BC_KS],
+                      bond_const[e, S.BC_FNT], bond_const[e, S.BC_FS], bond_const[e, S.BC_MU]], f64)
+
+
+@ti.func
+def _gcm_point(c, w: f64, U: f64, fs_old: vec2, vs: f64, vt: f64, dt: f64, state: ti.i32,
+               normal_stiffness: ti.template()):
+    """One local point of weight ``w``: ``kn_j`` (eq. 19), the shear trial force
+    ``Fs_j = Fs_j(old) - w Ks v_shear dt`` in the bond frame (eqs. 11-12), then the point law."""
+    kn_j = normal_stiffness(U, w, c[0], c[1])
+    fs = fs_old - (w * c[2] * dt) * vec2(vs, vt)
+    return point_law(U, fs, state, kn_j, w * c[3], w * c[4], c[5])
+
+
+@ti.func
+def gcm_point(c, w: f64, U: f64, fs_old: vec2, vs: f64, vt: f64, dt: f64, state: ti.i32):
+    """The GCM point with one modulus: (Fn, Fs, state, cracked_now) (``_gcm_point``)."""
+    return _gcm_point(c, w, U, fs_old, vs, vt, dt, state, normal_stiffness_linear)
+
+
+@ti.func
+def gcm_bilinear_point(c, w: f64, U: f64, fs_old: vec2, vs: f64, vt: f64, dt: f64, state: ti.i32):
+    """The GCM point with tension and compression moduli (``_gcm_point``)."""
+    return _gcm_point(c, w, U, fs_old, vs, vt, dt, state, normal_stiffness_bilinear)
+
+
 def gcm_constants(material, r_a, r_b, d0, layout) -> np.ndarray:
     """The bond_const rows (M, schema.N_BOND_CONST) of bonds between radii ``r_a``, ``r_b``
     [m] made at centre distance ``d0`` [m] (SPEC §2): ``Rb = min(R_A, R_B)``,
@@ -162,24 +193,27 @@ def gcm_closed_forms(material, rb: float, d0: float, layout) -> dict:
 
 @dataclass(frozen=True)
 class BondLaw:
-    """A bond law as a record: its name, the bond_const columns it fills (schema.py), its
-    ``Material -> constants`` map (including the eq. 18 stiffness sums), the point's
-    normal stiffness and point law (``ti.func``s the bond kernel calls through
-    ``Features.bond_law``) and its closed forms. Adding a law: a record here (and its
-    columns in schema.py if it needs new ones), plus its tests."""
+    """A bond law as a record (YADE's Ip2 + Law2 in one): its name, the bond_const columns
+    it fills (schema.py), its ``Material -> constants`` map (including the eq. 18
+    stiffness sums the mass scaling reads), and two ``ti.func``s the bond kernel calls
+    through ``Features.bond_law``: ``load(bond_const, e)`` (its constants of bond e, once
+    per bond) and ``point(c, w, U, fs_old, vs, vt, dt, state) -> (Fn, Fs, state,
+    cracked_now)`` for a local point of weight ``w``, accumulated approach ``U`` [m],
+    stored shear force ``fs_old`` [N] and shear velocity ``(vs, vt)`` in the bond frame;
+    and its closed forms. Adding a law: a record here (and its columns in schema.py if
+    it needs others), plus its tests."""
 
     name: str
     columns: tuple
     constants: Callable
-    normal_stiffness: Callable
+    load: Callable
     point: Callable
     closed_forms: Callable
 
 
 _GCM_COLUMNS = tuple(c.name for c in S.BY_NAME["bond_const"].columns)
-GCM = BondLaw("gcm", _GCM_COLUMNS, gcm_constants, normal_stiffness_linear, point_law, gcm_closed_forms)
-GCM_BILINEAR = BondLaw("gcm-bilinear", _GCM_COLUMNS, gcm_constants, normal_stiffness_bilinear, point_law,
-                       gcm_closed_forms)
+GCM = BondLaw("gcm", _GCM_COLUMNS, gcm_constants, gcm_load, gcm_point, gcm_closed_forms)
+GCM_BILINEAR = BondLaw("gcm-bilinear", _GCM_COLUMNS, gcm_constants, gcm_load, gcm_bilinear_point, gcm_closed_forms)
 BOND_LAWS = {law.name: law for law in (GCM, GCM_BILINEAR)}
 
 
@@ -196,14 +230,6 @@ def unbonded_stiffness(E: f64, eta: f64, ri: f64, rj: f64):
     rmin = ti.min(ri, rj)
     kn = E * PI * rmin * rmin / (ri + rj)
     return kn, eta * kn
-
-
-def unbonded_stiffness_host(E, ri, rj):
-    """The NumPy twin of ``unbonded_stiffness``'s Kn, for genesis (packing.py). It keeps its
-    own association ``E pi Rmin^2 / (R_A + R_B)`` (``(E pi) Rmin^2`` where the kernel
-    forms ``((E pi) Rmin) Rmin``): the two may differ in the last bit, and each side
-    keeps its own so that cached assemblies and runs stay bit for bit what they were."""
-    return E * math.pi * np.minimum(ri, rj) ** 2 / (ri + rj)
 
 
 @ti.func

@@ -14,10 +14,11 @@ import os
 import numpy as np
 
 from . import schema as K
+from .assembly import lattice_cube
 from .builder import ModelBuilder
+from .features import Features
 from .materials import parameter_set
 from .model import QUASI_STATIC
-from .scenes.cube import lattice_cube
 
 A1 = parameter_set("GCM-A1")
 R = 1e-3
@@ -87,6 +88,22 @@ def _scene_bytes(n_side, layout, contacts=False, walls=False):
     st = m.state()
     return m, {**{f"model.{k}": v for k, v in m.memory_bytes().items()},
                **{f"state.{k}": v for k, v in st.memory_bytes().items()}}
+
+
+# the arrays of the fit: every one but the run-sized crack log and the contact and wall lists
+FIT_ARRAYS = tuple(a.name for a in K.ARRAYS if a.name not in
+                   ("log", "contact_pair", "contact_vec", "contact_start", "contact_csr", "wall_lists"))
+
+
+def declared_layout(features=Features(bonds=True)) -> dict:
+    """Bytes per particle, bond, bond point and layout point as schema.py declares them
+    (the coefficients of its shapes; ``memory_layout`` measures the same numbers)."""
+    def total(N, M, P):
+        return sum(K.nbytes(k, dict(N=N, M=M, P=P, W=1), features) for k in FIT_ARRAYS)
+    base = total(0, 0, 0)
+    per_particle, per_bond, per_layout_point = total(1, 0, 0) - base, total(0, 1, 0) - base, total(0, 0, 1) - base
+    return dict(per_particle=per_particle, per_bond=per_bond, per_layout_point=per_layout_point,
+                per_bond_point=total(0, 1, 1) - base - per_bond - per_layout_point)
 
 
 def memory_layout() -> dict:

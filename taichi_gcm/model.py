@@ -129,21 +129,11 @@ class Model:
     def quasi_static(self) -> bool:
         return self.mode == QUASI_STATIC
 
-    @property
-    def bilinear(self) -> bool:
-        return self.features.bilinear
-
-    @property
-    def external_forces(self) -> bool:
-        return self.features.external
-
-    @property
-    def servo(self) -> bool:
-        return self.features.servo
-
-    @property
-    def contacts(self) -> bool:
-        return self.features.contacts
+    # the scene's compiled features by their finalize names (features.Features)
+    bilinear = property(lambda self: self.features.bilinear)
+    external_forces = property(lambda self: self.features.external)
+    servo = property(lambda self: self.features.servo)
+    contacts = property(lambda self: self.features.contacts)
 
     @property
     def sizes(self) -> dict:

@@ -34,6 +34,16 @@ STRESS_TOL = 0.02            # step 3 ends when the wall stress is within 2% of 
 FORCE_TOL = 1e-3             # ... and mean unbalanced force / mean contact force below this
 
 
+def contact_stiffness(E, ri, rj):
+    """Normal stiffness [N/m] of genesis' contacts: the unbonded contact law of the engine,
+    eq. 19 with ``d0 = R_A + R_B``, ``Kn = E pi Rmin^2 / (R_A + R_B)``. Genesis keeps this
+    NumPy twin of ``laws.unbonded_stiffness`` instead of calling it: it runs without Taichi
+    (a ``ti.func`` needs a kernel), and it keeps its own association of the product
+    (``(E pi) Rmin^2``, the kernel forms ``((E pi) Rmin) Rmin``) so that cached assemblies
+    stay bit for bit what they were; tests/test_laws.py checks the two agree to 1e-15."""
+    return E * math.pi * np.minimum(ri, rj) ** 2 / (ri + rj)
+
+
 class Packing:
     """Frictionless, cohesionless DEM of spheres in a fixed cylindrical vessel.
 
@@ -88,7 +98,7 @@ class Packing:
     def _radii_changed(self):
         ri, rj = self.r[self.i], self.r[self.j]
         self.rsum = ri + rj
-        self.kn = self.E * math.pi * np.minimum(ri, rj) ** 2 / self.rsum
+        self.kn = contact_stiffness(self.E, ri, rj)
         self.kw = self.E * math.pi * self.r
         self.k_floor = 0.5 * self.E * math.pi * self.r   # one contact with an equal sphere
 

@@ -9,7 +9,7 @@ costs ~9 us of launch time on this machine). Everything else is derived from ``A
 * which arrays live in Taichi fields for ``storage="fields"`` (``HOT_MODEL``, ``HOT_STATE``;
   fields.py holds the kernel annotations of both storages, AoS and SoA alike: a field has
   the ndarray's shape and element type, only its memory order differs);
-* the memory report (``bytes_per_entity``, checked against the measured one in memory.py);
+* the memory report (``nbytes``; memory.declared_layout, equal to the measured one);
 * the checkpoint layout (``vector_width``: which trailing axis is a Taichi vector);
 * the table in docs/engine.md (``markdown_table``; tests/test_schema.py keeps it current).
 
@@ -211,12 +211,13 @@ def vector_width(name: str) -> int:
     return BY_NAME[name].vec
 
 
-def bytes_per_entity(name: str, features=None) -> tuple[str, int]:
-    """(entity, bytes per entity) of array ``name`` (a point array: per bond point; arrays
-    whose length is not a count of entities, such as csr, are per element)."""
+def nbytes(name: str, sizes: dict, features=None) -> int:
+    """Bytes of array ``name`` for ``sizes`` (and the optional columns of ``features``)."""
     a = BY_NAME[name]
-    per = (columns_used(name, features) if features is not None else a.width) if "COLS" in a.shape else 1
-    return a.entity, per * max(a.vec, 1) * (8 if a.dtype == "f64" else 4)
+    count = 1
+    for n in shape(name, sizes, features):
+        count *= n
+    return count * max(a.vec, 1) * (8 if a.dtype == "f64" else 4)
 
 
 def markdown_table() -> str:

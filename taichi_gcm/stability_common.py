@@ -12,6 +12,7 @@ from .labtests import UNIAXIAL
 from .layouts import parse_layout
 from .materials import Material, parameter_set
 from .model import DYNAMIC, QUASI_STATIC
+from .scenes.pair import make_pair
 from .solver import Solver
 
 A1 = parameter_set("GCM-A1")
@@ -78,10 +79,9 @@ def _caught(exc_type, fn, needle):
 
 
 def _pair(material, mode, layout="gcm5", ra=R, rb=R, d0=2 * R, alpha=0.7, dt=None, **fin):
-    b = ModelBuilder()
-    b.add_particles([[0.0, 0.0, 0.0], [d0, 0.0, 0.0]], [ra, rb], kind=[1, 0])
-    b.add_bonds([[0, 1]], material, layout=layout, seed=1)
-    return Solver(b.finalize(mode=mode, alpha=alpha, dt=dt, external_forces=True, **fin), sync_every=100)
+    """The pair scene (scenes.pair.make_pair) with B free and applied forces on."""
+    return make_pair(material, layout, ra, rb, d0, free_b=True, mode=mode, seed=1, sync_every=100, alpha=alpha,
+                     dt=dt, external_forces=True, **fin)
 
 
 def _settle(sv, cap, chunk=100, tol=1e-10):

@@ -7,7 +7,8 @@ import numpy as np
 from .builder import ModelBuilder
 from .errors import BlowUpError, InputError
 from .model import DYNAMIC, QUASI_STATIC
-from .scenes.cube import delaunay_edges, lattice_cube
+from .assembly import delaunay_edges
+from .scenes.cube import lattice_cube
 from .solver import Solver
 from .stability_common import ELASTIC, R, _row, _caught, _pair, _settle, _pair_dead_load, _dead_load, _equilibrium_rows
 

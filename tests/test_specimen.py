@@ -187,9 +187,8 @@ def test_parameter_file_agrees_with_materials():
     assert set(sets) == set(PARAMETER_SETS)
     for name, material in PARAMETER_SETS.items():
         got = sets[name]
-        for field in dataclasses.fields(material):
-            a, b = getattr(got, field.name), getattr(material, field.name)
-            assert a == pytest.approx(b, rel=1e-12, abs=0.0) if isinstance(b, float) else a == b, field.name
+        for field in dataclasses.fields(material):           # to the bit: one Table 1, two spellings
+            assert getattr(got, field.name) == getattr(material, field.name), (name, field.name)
 
 
 @pytest.mark.parametrize("edit, words", [

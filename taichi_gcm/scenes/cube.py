@@ -7,23 +7,11 @@ core's own loading, before walls and genesis).
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial import Delaunay
 
+from ..assembly import lattice_cube  # noqa: F401  (the cube's lattice, re-exported)
 from ..builder import ModelBuilder
 from ..materials import Material
 from ..model import QUASI_STATIC
-
-
-def lattice_cube(n_side: int, radius: float = 1e-3, jitter: float = 0.05, seed: int = 0):
-    """Centres (n^3, 3) of a jittered simple-cubic lattice of spacing 2*radius, equal radii,
-    and the Delaunay edges (M,2) of the centres. Jitter (fraction of the radius) breaks
-    the lattice's degenerate Delaunay tetrahedra."""
-    rng = np.random.default_rng(seed)
-    g = np.arange(n_side) * 2.0 * radius
-    x = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
-    x = x + rng.uniform(-jitter, jitter, x.shape) * radius
-    r = np.full(len(x), radius)
-    return x, r, delaunay_edges(x)
 
 
 def check_cube(n_side, layout: str = "gcm5", out_dir=None) -> None:
@@ -48,14 +36,6 @@ def check_cube(n_side, layout: str = "gcm5", out_dir=None) -> None:
         why = out_problem(out_dir, "dir")
         if why is not None:
             raise InputError(f"--out {out_dir}: {why}")
-
-
-def delaunay_edges(x: np.ndarray) -> np.ndarray:
-    """Unique edges (i<j) of the Delaunay tetrahedra of the points x (N,3)."""
-    tet = Delaunay(x).simplices
-    pairs = np.concatenate([tet[:, [i, j]] for i in range(4) for j in range(i + 1, 4)])
-    pairs.sort(axis=1)
-    return np.unique(pairs, axis=0)
 
 
 def compression_cube(material: Material, n_side: int = 6, radius: float = 1e-3, rate: float = 1e-8,

@@ -1,0 +1,83 @@
+"""The packed arrays as schema.py declares them: every allocated array is declared, with
+its shape, dtype and vector width; the docs table and the memory report come from the
+declaration; the data modules do not import the kernel module; f32 is refused."""
+import ast
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from taichi_gcm import backend, schema as S
+from taichi_gcm.builder import ModelBuilder
+from taichi_gcm.errors import InputError
+from taichi_gcm.materials import parameter_set
+from taichi_gcm.memory import declared_layout, memory_layout
+from taichi_gcm.model import is_field, vector_width
+from taichi_gcm.scenes.cube import lattice_cube
+from taichi_gcm.solver import Solver
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_column_constants_are_the_kernels_layout():
+    assert (S.BC_KN, S.BC_KTH_B, S.N_BOND_CONST) == (0, 9, 10)
+    assert (S.P_X, S.P_XREF, S.P_FEXT, S.N_PARTICLE) == (0, 5, 6, 7)
+    assert (S.WL_PARTIAL, S.N_WALL_LOAD, 2 * S.WALL_CHUNKS) == (4, 132, 128)
+    assert (S.FL_CONTACT_OVERFLOW, S.N_FLAGS, S.LOG_COLS, S.N_WALL_CONST) == (11, 12, 10, 4)
+    assert S.HOT_MODEL == ("bond_ab", "bond_const", "layout", "particle_const", "particle_kind", "csr")
+    assert S.HOT_STATE == ("particle", "bond_vec", "point_f", "point_int")
+
+
+@pytest.mark.parametrize("extras", [{}, dict(contacts=True, external_forces=True, servo=True)])
+def test_every_array_is_allocated_as_declared(extras):
+    x, r, edges = lattice_cube(3, seed=2)
+    b = ModelBuilder()
+    b.add_particles(x, r)
+    b.add_bonds(edges, parameter_set("GCM-A2"), layout="gcm5")
+    if extras:
+        b.add_wall((0, 0, -1e-3), (0, 0, 1))
+    m = b.finalize(**extras)
+    sv = Solver(m)
+    sv.step(2)
+    st = sv.state
+    for owner, arrays in (("model", m.nd), ("state", st.nd)):
+        assert set(arrays) == {a.name for a in S.ARRAYS if a.owner == owner}
+        for name, nd in arrays.items():
+            spec = S.BY_NAME[name]
+            assert not is_field(nd) and vector_width(nd) == spec.vec, name
+            assert str(nd.dtype) == spec.dtype, name
+    sizes = dict(m.sizes, L=st.nd["log"].shape[0], C=st.nd["contact_pair"].shape[0],
+                 Q=(st.nd["wall_lists"].shape[0] - m.n_walls - m.n_particles - 2) // 2)
+    for name in ("particle_const", "csr", "bond_const", "layout", "wall_const", "particle", "bond_vec",
+                 "point_f", "point_int", "wall_load", "flags", "log", "contact_pair", "contact_vec"):
+        nd = m.nd[name] if name in m.nd else st.nd[name]
+        assert tuple(nd.shape) == S.shape(name, sizes, m.features), name
+    assert st.nd["particle"].shape[1] == (S.P_FEXT + 1 if extras else S.P_XREF)
+    assert sv.features.bond_law.name == "gcm-bilinear" and sv.features.serial
+    assert m.features.as_dict()["bond_law"] == "gcm-bilinear"
+
+
+def test_docs_table_is_the_schema():
+    text = (ROOT / "docs" / "engine.md").read_text()
+    assert S.markdown_table() in text, "regenerate: python -c 'import taichi_gcm.schema as s; print(s.markdown_table())'"
+
+
+def test_memory_report_is_the_declaration():
+    measured, declared = memory_layout(), declared_layout()
+    for key, value in declared.items():
+        assert measured[key] == pytest.approx(value, abs=1e-6), key
+
+
+def test_data_modules_do_not_import_the_kernels():
+    for name in ("schema", "model", "builder", "features", "fields", "laws", "checkpoint", "memory"):
+        tree = ast.parse((ROOT / "taichi_gcm" / f"{name}.py").read_text())
+        imported = {alias.name for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)
+                    for alias in node.names} | {node.module or "" for node in ast.walk(tree)
+                                                 if isinstance(node, ast.ImportFrom)}
+        assert "kernels" not in imported and "contacts" not in imported, name
+
+
+def test_f32_is_refused_with_the_reason():
+    with pytest.raises(InputError, match="engine is f64.*future work"):
+        backend.init(precision="f32")
+    assert backend.current_settings()["precision"] == "f64"
