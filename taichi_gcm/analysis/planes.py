@@ -71,23 +71,27 @@ def plane_angles(normal: np.ndarray, axis: np.ndarray) -> dict:
 
 def detect_planes(points: np.ndarray, link: float, tol: float, min_size: int, max_planes: int = 6,
                   seed: int = 0) -> list[np.ndarray]:
-    """Index arrays into ``points`` (K, 3) [m] of the planes found: per linked cluster (link
-    [m]) of at least ``min_size`` points, RANSAC planes (tolerance ``tol`` [m]) while one has at
-    least ``min_size`` inliers forming a linked patch, at most ``max_planes`` in all, largest
-    first."""
+    """Index arrays into ``points`` (K, 3) [m] of the planes found, largest first, at most
+    ``max_planes``: in each linked cluster (link [m]) of at least ``min_size`` points, a RANSAC
+    plane (tolerance ``tol`` [m]) of the points not yet assigned, whose members are the largest
+    linked patch of the cluster's points within ``tol`` of it (points where two planes cross
+    belong to both, so a plane cut by an earlier one stays whole); repeated while a patch holds
+    at least ``min_size`` unassigned points."""
     rng = np.random.default_rng(seed)
     found = []
     labels = link_components(points / link)
     for lab in np.argsort(-np.bincount(labels)) if labels.size else []:
-        left = np.nonzero(labels == lab)[0]
+        members = np.nonzero(labels == lab)[0]
+        left = members
         while left.size >= min_size and len(found) < max_planes:
-            inl = left[ransac_plane(points[left], tol, rng)]
-            patch = link_components(points[inl] / link)
-            inl = inl[patch == np.argmax(np.bincount(patch))]       # its largest linked patch
-            if inl.size < min_size:
+            plane = fit_plane(points[left[ransac_plane(points[left], tol, rng)]])
+            near = members[np.abs((points[members] - plane["centroid"]) @ plane["normal"]) <= tol]
+            patch = link_components(points[near] / link)
+            patch = near[patch == np.argmax(np.bincount(patch))]
+            if np.intersect1d(patch, left).size < min_size:
                 break
-            found.append(inl)
-            left = np.setdiff1d(left, inl)
+            found.append(patch)
+            left = np.setdiff1d(left, patch)
     return sorted(found, key=len, reverse=True)
 
 
