@@ -15,6 +15,9 @@ Public API (see ``docs/render.md``):
   ``fit_mohr_coulomb``, ``envelope_points``
 - ``animate_cracks(run_dir, out_path=None, frames=30, view="iso", size=(1200, 600), fps=8)``
 - ``write_vtk(run_dir, out_dir=None)``
+- ``render_failure(run_dir, out_dir=None, friction_angle=None)`` (all failure pictures and
+  failure.json), ``render_crack_steps``, ``render_fracture_planes``, ``render_failure_panel``;
+  plots in ``render.failure_plots`` (docs/failure.md)
 - errors: ``RenderInputError`` and its subclasses; colours: ``TENSION_RGB``, ``SHEAR_RGB``.
 """
 
@@ -24,6 +27,7 @@ from .errors import (
     RenderArgumentError, RenderDependencyError, RenderInputError, RunDirNotFoundError, RunFileError,
     RunFileNotFoundError,
 )
+from .failure import render_crack_steps, render_failure, render_failure_panel, render_fracture_planes
 from .plots import (
     envelope_points, fit_mohr_coulomb, plot_crack_counts, plot_envelope, plot_load_displacement, plot_run,
     plot_stress_strain,
@@ -37,6 +41,7 @@ __all__ = [
     "render_crack_map", "render_crack_views", "animate_cracks", "write_vtk",
     "plot_run", "plot_stress_strain", "plot_crack_counts", "plot_load_displacement", "plot_envelope",
     "fit_mohr_coulomb", "envelope_points",
+    "render_failure", "render_crack_steps", "render_fracture_planes", "render_failure_panel",
     "RenderInputError", "RunDirNotFoundError", "RunFileNotFoundError", "RunFileError",
     "RenderArgumentError", "RenderDependencyError",
 ]

@@ -3,7 +3,7 @@
 ``main(argv)`` takes the arguments after ``render``::
 
     taichi-gcm render RUN_DIR [--views front,side,top,iso,cut] [--size 1200x900]
-                      [--plots] [--animate] [--frames 30] [--vtk] [--out DIR]
+                      [--plots] [--animate] [--frames 30] [--vtk] [--failure] [--out DIR]
 
 With none of --views/--plots/--animate/--vtk it writes all crack views and the plots.
 Outputs go to ``--out`` (default RUN_DIR): ``crack_<view>.png``, ``stress_strain.png``
@@ -116,6 +116,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--animate", action="store_true", help="crack-growth GIF (and MP4 if imageio-ffmpeg)")
     parser.add_argument("--frames", type=int, default=30, help="animation frames (default 30)")
     parser.add_argument("--vtk", action="store_true", help="ParaView .vtp files and a .pvd series")
+    parser.add_argument("--failure", action="store_true",
+                        help="failure pictures and analytics (failure_*.png, failure.json; docs/failure.md)")
+    parser.add_argument("--friction-angle", type=float, metavar="DEG",
+                        help="with --failure: phi for the Mohr-Coulomb plane angle 45 + phi/2")
     parser.add_argument("--out", help="output directory (default RUN_DIR)")
     return parser
 
@@ -131,10 +135,12 @@ def main(argv: list[str]) -> int:
     until = parse_until(args.until)
     frames = parse_frames(args.frames)
     run_dir = require_run_dir(args.run_dir)
-    nothing_chosen = views is None and not (args.plots or args.animate or args.vtk)
+    nothing_chosen = views is None and not (args.plots or args.animate or args.vtk or args.failure)
     if nothing_chosen:
         views, args.plots = list(VIEWS), True
     check_run_files(run_dir, views, args.plots, args.animate, args.vtk, until)
+    if args.failure:                      # the crack analytics read cracks, history and particles
+        load_cracks(run_dir), load_history(run_dir), load_particles(run_dir)
     out_dir = check_out_dir(args.out if args.out is not None else run_dir)
 
     from .animate import animate_cracks, mp4_available
@@ -156,6 +162,9 @@ def main(argv: list[str]) -> int:
                                           size=anim_size))
     if args.vtk:
         written.append(write_vtk(run_dir, out_dir / "vtk"))
+    if args.failure:
+        from .failure import render_failure
+        written += render_failure(run_dir, out_dir, friction_angle=args.friction_angle, size=size)
     for path in written:
         print(path)
     return 0

@@ -47,6 +47,17 @@ def angle_histogram(normals: np.ndarray, axis: np.ndarray, bin_deg: float = 10.0
                 mean_abs_cos=float(np.mean(np.abs(normals @ axis))) if len(normals) else None)
 
 
+def azimuth_histogram(normals: np.ndarray, axis: np.ndarray, bins: int = 36) -> np.ndarray:
+    """(bins,) counts over 0-360 deg of the azimuth about ``axis`` of the normals' component
+    normal to it, as axial data (n and -n both counted, so the rose is symmetric); the
+    azimuth's zero is the x axis (y for an axis along x)."""
+    e1 = np.cross(axis, [0.0, 1.0, 0.0] if abs(axis[0]) > 0.9 else [1.0, 0.0, 0.0])
+    e1 = np.cross(e1, axis) / np.linalg.norm(e1)
+    e2 = np.cross(axis, e1)
+    az = np.degrees(np.arctan2(normals @ e2, normals @ e1)) % 360.0
+    return np.histogram(np.concatenate([az, (az + 180.0) % 360.0]), bins=bins, range=(0.0, 360.0))[0]
+
+
 def orientation_statistics(normals: np.ndarray, radius: np.ndarray, volume: float, axis: np.ndarray,
                 mode: np.ndarray | None = None) -> dict:
     """Fabric tensor and its principal axes, crack-density tensor, scalar crack density and
@@ -59,7 +70,7 @@ def orientation_statistics(normals: np.ndarray, radius: np.ndarray, volume: floa
     out = dict(count=int(len(normals)), fabric=fabric, fabric_principal=principal(fabric, axis),
                density_tensor_per_m=crack_density_tensor(normals, radius, volume),
                density_scalar=float(np.sum(radius ** 3) / volume),
-               angle_to_axis=angle_histogram(normals, axis))
+               angle_to_axis=angle_histogram(normals, axis), azimuth_counts=azimuth_histogram(normals, axis))
     if mode is not None:
         out["by_mode"] = {}
         for i, name in enumerate(("tension", "shear")):

@@ -137,16 +137,18 @@ def crack_analytics(cracks, history: dict, geometry, n_bonds: int, n_points: int
 
 def compact(report: dict) -> dict:
     """``report`` without its large arrays (the event table, plane members), NumPy values as
-    plain lists and floats: small and JSON-ready."""
+    plain lists and floats, NaN and Inf as None: small and strict-JSON-ready."""
     def clean(v):
         if isinstance(v, dict):
             return {k: clean(x) for k, x in v.items() if k not in ("table", "members", "bond_centres")}
         if isinstance(v, (list, tuple)):
             return [clean(x) for x in v]
         if isinstance(v, np.ndarray):
-            return v.tolist()
+            return clean(v.tolist())
         if isinstance(v, np.generic):
-            return v.item()
+            v = v.item()
+        if isinstance(v, float) and not np.isfinite(v):
+            return None
         return v
     return clean(report)
 
