@@ -34,6 +34,13 @@ class Features:
     serial: bool = False
     parallel_walls: bool = False
 
+    def __post_init__(self):
+        # the kernel looks its template arguments up by hash at every launch: hash once
+        object.__setattr__(self, "_hash", hash(tuple(getattr(self, f.name) for f in fields(self))))
+
+    def __hash__(self) -> int:
+        return self._hash
+
     @property
     def bilinear(self) -> bool:
         return self.bond_law.name.endswith("bilinear")
