@@ -1,15 +1,24 @@
 """Micro-parameters of the 3D-GCM bond (paper Table 1, SPEC section 6).
 
-All values are SI (Pa). ``E_tension`` and ``E_compression`` are the contact modulus
+The Table 1 sets are read from the packaged ``specimens/lac_du_bonnet.toml`` (the one
+place their numbers are written; user parameter files go through the validating reader,
+specimen.load_parameter_sets). All values here are SI (Pa). ``E_tension`` and ``E_compression`` are the contact modulus
 ``E_c`` of eq. 19 used when a local point is in tension (``U < 0``) or compression
 (``U >= 0``); sets with one modulus have them equal. ``Ks = eta * Kn(compression)``.
 """
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass, replace
 
 from .errors import InputError
+from .resources import package_dir
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:                                   # Python 3.10: the same parser from PyPI
+    import tomli as tomllib
 
 
 @dataclass(frozen=True)
@@ -52,19 +61,23 @@ class Material:
         return replace(self, **changes)
 
 
-def _set(name, Et, Ec, eta, st, tau, mu):
-    return Material(E_tension=Et * 1e9, E_compression=Ec * 1e9, eta=eta,
-                    sigma_t=st * 1e6, tau=tau * 1e6, mu=mu, name=name)
+PARAMETER_FILE = package_dir("taichi_gcm.specimens") / "lac_du_bonnet.toml"
+# parameter-file keys -> (Material field, factor to SI)
+FILE_UNITS = {"E_tension_GPa": ("E_tension", 1e9), "E_compression_GPa": ("E_compression", 1e9),
+              "eta": ("eta", 1.0), "sigma_t_MPa": ("sigma_t", 1e6), "tau_MPa": ("tau", 1e6), "mu": ("mu", 1.0),
+              "density_kg_m3": ("density", 1.0)}
 
 
-# Table 1 of the paper, with SPEC section 6's corrections (last row is B2; A3 = A1, mu = 0).
-PARAMETER_SETS = {
-    "GCM-A1": _set("GCM-A1", 50.0, 50.0, 0.25, 33.5, 43.5, 0.30),
-    "GCM-A2": _set("GCM-A2", 24.0, 48.0, 0.30, 25.0, 33.0, 0.30),
-    "GCM-B1": _set("GCM-B1", 50.0, 50.0, 0.25, 33.0, 44.0, 0.30),
-    "GCM-B2": _set("GCM-B2", 24.0, 48.0, 0.30, 25.0, 33.5, 0.30),
-    "GCM-A3": _set("GCM-A3", 50.0, 50.0, 0.25, 33.5, 43.5, 0.00),
-}
+def _table1() -> dict:
+    """Table 1 of the paper, with SPEC section 6's corrections (last row is B2; A3 = A1 with
+    mu = 0), from the packaged parameter file (trusted: tests/test_specimen.py reads it
+    through the validating reader too)."""
+    doc = tomllib.loads(PARAMETER_FILE.read_text())
+    return {name: Material(name=name, **{FILE_UNITS[k][0]: v * FILE_UNITS[k][1] for k, v in table.items()})
+            for name, table in doc.items()}
+
+
+PARAMETER_SETS = _table1()
 
 # The assembly each set was calibrated on (paper Table 1 / SPEC section 6).
 SET_ASSEMBLY = {"GCM-A1": "coarse", "GCM-A2": "coarse", "GCM-A3": "coarse",
