@@ -46,7 +46,7 @@ def end_to_end(name, steps, every, tmp, repeats=2):
     for label, ck in (("off", None), (f"every {every}", every)) * repeats:
         req = RunRequest(test="uniaxial", assembly=name, rate=4e-8, max_steps=steps, record_every=100)
         t = time.perf_counter()
-        run_request(req, Path(tmp) / f"e2e-{name}", checkpoint_every=ck)
+        run_request(req, Path(tmp) / f"e2e-{name}", checkpoint_every=ck, overwrite=True)   # a scratch directory
         times.setdefault(label, []).append(time.perf_counter() - t)
     return {k: min(v) for k, v in times.items()}
 
