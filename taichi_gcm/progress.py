@@ -84,7 +84,7 @@ class Progress:
             sized = _columns(self.stream) > 0           # a terminal that reports no width gets 120
             self._bar = tqdm(total=100, desc=f"[{self.label}]", file=self.stream, dynamic_ncols=sized,
                              ncols=None if sized else 120, leave=True,
-                             bar_format="{desc} {percentage:3.0f}%|{bar:24}| {elapsed}<{remaining} {postfix}")
+                             bar_format="{desc} {percentage:3.0f}%|{bar:24}| {elapsed}<{remaining}{postfix}")
         self._bar.set_postfix_str(text, refresh=False)
         pct = None if fraction is None else 100.0 * min(max(fraction, 0.0), 1.0)
         if pct is not None and pct > self._bar.n:
