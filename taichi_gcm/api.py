@@ -191,7 +191,7 @@ class LabResult:
         """One line: the measurements of the run."""
         def num(v, fmt):
             return "-" if v is None else format(v, fmt)
-        main = (f"sigma_t {num(self.sigma_t_MPa, '.4g')} MPa" if self.test == "brazilian" else
+        main = (f"sigma_t {num(self.sigma_t_MPa, '.4g')} MPa" if self.sigma_t_MPa is not None else
                 f"E {num(self.E_GPa, '.4g')} GPa, nu {num(self.nu, '.3g')}, peak {num(self.peak_MPa, '.4g')} MPa")
         return (f"{self.test} {self.params} on {self.assembly}: {main} at strain {num(self.strain_at_peak, '.4g')}, "
                 f"cracks {self.cracks_tension} tension / {self.cracks_shear} shear, {self.steps} steps "

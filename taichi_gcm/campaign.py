@@ -17,7 +17,7 @@ from multiprocessing import get_context
 from pathlib import Path
 
 from .errors import GcmError, InputError
-from .labtests import lab_test
+from .labtests import BRAZILIAN, TRIAXIAL, UNIAXIAL, lab_test
 from .labrun import RunRequest, default_assembly, load_assembly, resolve_material
 from .measure import mohr_coulomb, secant_friction_angles
 from .provenance import call_repr, command
@@ -56,14 +56,14 @@ def plan(settings: CampaignSettings) -> list[RunRequest]:
     runs = []
     for name in settings.sets:
         resolve_material(name)                                    # fail early on a bad name
-        cyl = settings.assembly or default_assembly("uniaxial", name)
-        disc = settings.disc or default_assembly("brazilian", name)
+        cyl = settings.assembly or default_assembly(UNIAXIAL.name, name)
+        disc = settings.disc or default_assembly(BRAZILIAN.name, name)
         common = dict(params=name, layout=settings.layout, record_every=settings.record_every)
-        runs.append(RunRequest(test="uniaxial", assembly=cyl, rate=settings.rate, **common))
+        runs.append(RunRequest(test=UNIAXIAL.name, assembly=cyl, rate=settings.rate, **common))
         for c in settings.confinements_MPa:
-            runs.append(RunRequest(test="triaxial", assembly=cyl, confinement_MPa=float(c), rate=settings.rate,
+            runs.append(RunRequest(test=TRIAXIAL.name, assembly=cyl, confinement_MPa=float(c), rate=settings.rate,
                                    **common))
-        runs.append(RunRequest(test="brazilian", assembly=disc, rate=settings.brazilian_rate, **common))
+        runs.append(RunRequest(test=BRAZILIAN.name, assembly=disc, rate=settings.brazilian_rate, **common))
     return runs
 
 
@@ -167,7 +167,7 @@ def finished_result(req: RunRequest, run_dir) -> dict | None:
     of this very request (same test, set, assembly, confinement, layout, rate, damping;
     a run the strain cap stopped counts only if its cap was at least the request's);
     None otherwise, so a restarted campaign redoes only what is missing."""
-    from .protocol import LoadSettings
+    from .labtests.loading import LoadSettings
     load = LoadSettings(rate=req.rate, max_strain=req.max_strain)
     path = Path(run_dir) / "result.json"
     try:
@@ -245,11 +245,11 @@ def summarise(settings, runs, results) -> dict:
     table = {"sets": {}}
     for name in settings.sets:
         mine = [(r, res) for r, res in zip(runs, results) if r.params == name]
-        uni = next(res for r, res in mine if r.test == "uniaxial")
-        bra = next(res for r, res in mine if r.test == "brazilian")
+        uni = next(res for r, res in mine if lab_test(r.test) is UNIAXIAL)
+        bra = next(res for r, res in mine if lab_test(r.test) is BRAZILIAN)
         # a run stopped by a strain or step cap before its stress fell has no peak: its
         # largest stress is not a strength, so it stays out of the Mohr-Coulomb fit
-        tri = [(r, res) for r, res in mine if r.test == "triaxial"]
+        tri = [(r, res) for r, res in mine if lab_test(r.test) is TRIAXIAL]
         capped = [r.confinement_MPa for r, res in tri if not peak_reached(res)]
         s3 = [0.0] + [r.confinement_MPa for r, res in tri if peak_reached(res)]
         s1 = [uni["peak_MPa"]] + [res["peak_MPa"] for r, res in tri if peak_reached(res)]

@@ -166,7 +166,7 @@ def validate(ckpt: Checkpoint) -> Checkpoint:
     ("incomplete checkpoint: ...") naming the file otherwise. A checksum proves the bytes
     are the ones written, not that the writer wrote all a resume needs."""
     from .assembly import Assembly
-    from .protocol import _Driver
+    from .labtests.driver import Driver
     from .runio import HISTORY_COLUMNS
 
     def bad(why):
@@ -206,7 +206,7 @@ def validate(ckpt: Checkpoint) -> Checkpoint:
     rec = arrays.get("solver/reconstructed")
     if rec is None or rec.dtype != CRACK_DTYPE:
         raise bad("array 'solver/reconstructed' missing or of another dtype")
-    missing = [k for k in _Driver.SCALARS if k not in meta["driver"]]
+    missing = [k for k in Driver.SCALARS if k not in meta["driver"]]
     if missing:
         raise bad(f"driver lacks {', '.join(map(repr, missing))}")
     for k in meta.get("driver_arrays", []):

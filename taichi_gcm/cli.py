@@ -20,6 +20,7 @@ from pathlib import Path
 
 from . import __version__
 from .errors import GcmError, InputError
+from .labtests import LAB_TESTS
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -61,7 +62,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--version", action="version", version=f"taichi-gcm {__version__}")
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
     run = sub.add_parser("run", help="run a laboratory test and write a run directory")
-    run.add_argument("test", choices=("uniaxial", "triaxial", "brazilian"))
+    run.add_argument("test", choices=tuple(LAB_TESTS))
     run.add_argument("--assembly", help="coarse | fine | brazilian-coarse | brazilian-fine | tiny | small | "
                      "tiny-disc | small-disc | a specimen .toml | an assembly .npz (default: the set's assembly)")
     run.add_argument("--specimen", help="a specimen .toml file (same as --assembly FILE.toml)")
@@ -72,7 +73,8 @@ def build_parser() -> argparse.ArgumentParser:
                      "an earlier run's files (refused otherwise: a result is never replaced silently)")
     run.add_argument("--layout", default="gcm5", help="local points: gcm5 (paper), pcm, rings(N,M)")
     run.add_argument("--rate", type=_positive(float, "--rate"), default=None,
-                     help="platen speed, m per step (default 0.25e-8; Brazilian 0.75e-9)")
+                     help="platen speed, m per step (default the paper's: "
+                     + "; ".join(f"{t.name} {t.rate:g}" for t in LAB_TESTS.values()) + ")")
     run.add_argument("--allow-fast-rate", action="store_true",
                      help="run a rate above 20x the paper's (refused otherwise: rate-dependent results)")
     run.add_argument("--alpha", type=float, default=0.7, help="local damping coefficient (default 0.7)")
@@ -180,7 +182,7 @@ def main(argv=None) -> int:
         print("taichi-gcm: run failed: out of memory", file=sys.stderr)
         return EXIT_FAIL
     except GcmError as exc:
-        from .protocol import Interrupted
+        from .errors import Interrupted
         print(f"taichi-gcm: {'interrupted' if isinstance(exc, Interrupted) else 'run failed'}: {exc}",
               file=sys.stderr)
         return EXIT_INTERRUPTED if isinstance(exc, Interrupted) else EXIT_FAIL
@@ -354,7 +356,7 @@ def _stability(args) -> int:
     unknown = [c for c in cases if c not in CASES]
     if unknown or (args.cases.strip() and not cases):
         raise InputError(f"--cases: unknown case(s) {', '.join(unknown) or '(none named)'}; known: {', '.join(CASES)}")
-    check_out_dir(args.out)
+    check_out_dir(_out_dir(args.out))
     rows = run_suite(cases, size=args.size, out_dir=args.out,
                      echo=lambda r: print(table([r]).splitlines()[1], flush=True))
     print(table(rows))

@@ -21,3 +21,7 @@ class BlowUpError(GcmError):
 
 class CapacityError(GcmError):
     """A fixed-capacity container could not be grown enough."""
+
+
+class Interrupted(GcmError):
+    """The run was stopped by the user (SIGINT/SIGTERM); its history is on disk (exit 130)."""

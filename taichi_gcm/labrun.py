@@ -9,9 +9,12 @@ from pathlib import Path
 
 from .assembly import Assembly
 from .errors import InputError
+from .labtests import lab_test
 from .layouts import MAX_POINTS_PER_BOND
 from .materials import SET_ASSEMBLY, Material, parameter_set
-from .protocol import LoadSettings, run_lab_test
+from .labtests.loading import LoadSettings
+from .labtests.run import run_lab_test
+from .studies.bounds import study_error_bound
 from .provenance import call_repr, collect, resumed
 from .provenance import command as provenance_command
 from .rundir import check_fresh, claim_fresh, locked
@@ -30,7 +33,7 @@ class RunRequest:
     rate: float | None = None
     alpha: float = 0.7
     stop_fraction: float = 0.7
-    max_strain: float | None = None        # None: the test's default (protocol.DEFAULT_MAX_STRAIN)
+    max_strain: float | None = None        # None: the test's default (LabTest.max_strain)
     max_steps: int | None = None
     record_every: int = 100
     allow_fast_rate: bool = False
@@ -54,8 +57,8 @@ def resolve_material(params: str) -> Material:
 
 
 def default_assembly(test: str, params: str) -> str:
-    size = SET_ASSEMBLY.get(params.split(":")[-1], "coarse")
-    return f"brazilian-{size}" if test == "brazilian" else size
+    """The named assembly of a test for a parameter set (the size the paper used for it)."""
+    return lab_test(test).assembly_for(SET_ASSEMBLY.get(params.split(":")[-1], "coarse"))
 
 
 def load_assembly(name: str) -> Assembly:
@@ -147,7 +150,7 @@ def check_request(req: RunRequest, checkpoint_every: int | None = None) -> Check
                          f"{material.tau / 1e6:g} MPa): at most {CONFINEMENT_STRENGTH_RATIO * strength / 1e6:g} MPa")
     assembly_name = req.assembly or default_assembly(req.test, req.params)
     geometry, n_particles, n_bonds = assembly_size(assembly_name)
-    want = "disc" if req.test == "brazilian" else "cylinder"
+    want = lab_test(req.test).specimen
     if geometry["kind"] != want:
         raise InputError(f"the {req.test} test needs a {want} specimen; {assembly_name} is a {geometry['kind']}")
     load.validate(req.test, geometry)
@@ -242,7 +245,16 @@ def run_request(req: RunRequest, out_dir, progress: bool = False, checkpoint_eve
                                     dict(x=assembly.x, r=assembly.r, edges=assembly.edges))
     with claim_fresh(out_dir, overwrite, note=f"{req.test} run") if out_dir is not None else nullcontext():
         return run_lab_test(scene, checked.load, out_dir, label=label, progress=progress, checkpointer=checkpointer,
-                            snapshot_every=snapshot_every or 0, provenance=prov)
+                            snapshot_every=snapshot_every or 0, provenance=prov,
+                            extra=_study_bound(scene, checked.load, checked.assembly_name))
+
+
+def _study_bound(scene, load: LoadSettings, assembly_name: str | None) -> dict:
+    """result.json's ``study_error_bound``: what the committed study found for the settings of
+    this scene (its layout and damping) and load (its rate)."""
+    m = scene.model
+    return dict(study_error_bound=study_error_bound(scene.test, m.layout_name, m.alpha, load.rate_for(scene.lab),
+                                                    assembly_name))
 
 
 def check_resume_dir(run_dir) -> Path:
@@ -310,4 +322,5 @@ def _resume_run(run_dir, progress: bool = False, say=None) -> dict:
     r["provenance"] = resumed(r.get("provenance"), provenance_command(call_repr("taichi_gcm.labrun.resume_run",
                                                                                 str(run_dir))), ckpt.step)
     return run_lab_test(scene, load, run_dir, label=r["label"], progress=progress, checkpointer=checkpointer,
-                        resume=ckpt, snapshot_every=int(r.get("snapshot_every", 0)), provenance=r["provenance"])
+                        resume=ckpt, snapshot_every=int(r.get("snapshot_every", 0)), provenance=r["provenance"],
+                        extra=_study_bound(scene, load, r["label"].get("assembly")))

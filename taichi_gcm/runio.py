@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import kernels as K
+from . import schema as K
 
 HISTORY_COLUMNS = ("step", "axial_strain", "lateral_strain", "volumetric_strain", "axial_stress_MPa",
                    "confinement_MPa", "cracks_tension", "cracks_shear", "platen_disp_m", "load_N")
@@ -97,10 +97,23 @@ class HistoryWriter:
         i = HISTORY_COLUMNS.index(name)
         return np.array([row[i] for row in self.rows], float)
 
+    def columns(self) -> dict[str, np.ndarray]:
+        """Every column, as history.csv's reader gives them ({name: (S,) float array})."""
+        return {name: self.column(name) for name in HISTORY_COLUMNS}
+
     def close(self) -> None:
         if self._fh is not None:
             self._fh.close()
             self._fh = None
+
+
+def crack_log(cracks: np.ndarray, bond_radius: np.ndarray) -> dict[str, np.ndarray]:
+    """Solver.cracks() as the arrays ``analysis.read_cracks`` gives for cracks.csv: bond,
+    point, step, mode (0 tension, 1 shear), position, normal (K, 3), rb (the bond radius)."""
+    mode = np.array([list(MODE_NAMES).index(int(m)) for m in cracks["mode"]], np.int8)
+    return dict(bond=cracks["bond"].astype(np.int64), point=cracks["point"].astype(np.int64), mode=mode,
+                step=cracks["step"].astype(np.int64), position=np.asarray(cracks["x"], float).reshape(-1, 3),
+                normal=np.asarray(cracks["n"], float).reshape(-1, 3), rb=bond_radius[cracks["bond"]])
 
 
 def write_cracks(path: Path, cracks: np.ndarray, bond_radius: np.ndarray) -> None:

@@ -52,7 +52,8 @@ def _lab_triaxial_200():
     """The lab triaxial scene on the tiny specimen at 200 MPa: membrane confinement held
     within 2% over the loading stage (before the peak)."""
     from .labrun import load_assembly
-    from .protocol import LoadSettings, run_lab_test
+    from .labtests.loading import LoadSettings
+    from .labtests.run import run_lab_test
     from .scenes.labtest import build_scene
     import tempfile
     asm = load_assembly("tiny")
@@ -114,7 +115,8 @@ def _lab_fast_uniaxial():
     against 4x when forced), and, forced, it runs to the peak without a blow-up."""
     from .errors import InputError
     from .labrun import load_assembly
-    from .protocol import LoadSettings, run_lab_test
+    from .labtests.loading import LoadSettings
+    from .labtests.run import run_lab_test
     from .scenes.labtest import build_scene
     asm = load_assembly("tiny")
     try:

@@ -16,8 +16,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from .campaign import PAPER_TABLE2
-from .labtests import BRAZILIAN, UNIAXIAL, lab_test
-from .resources import package_dir
+from .labtests import BRAZILIAN, UNIAXIAL
 from .labrun import RunRequest, run_request
 from .rundir import check_campaign_dir, locked, stale_results
 from .runio import atomic_write, write_json
@@ -75,9 +74,9 @@ def check_study(s: StudySettings) -> None:
     for _, setting in plan(s):
         if setting["precision"] != "f64":
             continue
-        for req in (RunRequest(test="uniaxial", params=s.params, assembly=setting["assembly"],
+        for req in (RunRequest(test=UNIAXIAL.name, params=s.params, assembly=setting["assembly"],
                                layout=setting["layout"], rate=UNIAXIAL.rate * setting["rate"], alpha=setting["alpha"]),
-                    RunRequest(test="brazilian", params=s.params, assembly=s.disc, layout=setting["layout"],
+                    RunRequest(test=BRAZILIAN.name, params=s.params, assembly=s.disc, layout=setting["layout"],
                                rate=BRAZILIAN.rate * setting["rate"], alpha=setting["alpha"])):
             if req not in seen:
                 seen.add(req)
@@ -89,10 +88,10 @@ def _measure(s: StudySettings, setting: dict, out: Path, overwrite: bool = False
         return dict(supported=False, reason="positions and accumulated point displacements need f64 "
                     "(SPEC §3: a quasi-static step moves a particle ~1e-9 m, below f32 resolution)")
     tag = f"{setting['assembly']}-{setting['layout']}-r{setting['rate']:g}-a{setting['alpha']:g}"
-    uni = _run_or_reuse(RunRequest(test="uniaxial", params=s.params, assembly=setting["assembly"],
+    uni = _run_or_reuse(RunRequest(test=UNIAXIAL.name, params=s.params, assembly=setting["assembly"],
                                    layout=setting["layout"], rate=UNIAXIAL.rate * setting["rate"],
                                    alpha=setting["alpha"]), out / f"uni-{tag}", overwrite)
-    bra = _run_or_reuse(RunRequest(test="brazilian", params=s.params, assembly=s.disc, layout=setting["layout"],
+    bra = _run_or_reuse(RunRequest(test=BRAZILIAN.name, params=s.params, assembly=s.disc, layout=setting["layout"],
                                    rate=BRAZILIAN.rate * setting["rate"], alpha=setting["alpha"]), out / f"bra-{tag}",
                         overwrite)
     return dict(supported=True, E_GPa=uni.get("E_GPa"), nu=uni.get("nu"), qu_MPa=uni["peak_MPa"],
@@ -214,35 +213,3 @@ def format_markdown(study: dict) -> str:
         lines += ["", "Fastest rate with E and q_u within 2% of the slowest: " +
                   (f"x{rr['setting']['rate']:g} ({rr['wall_s']:.0f} s)" if rr else "none met the bound")]
     return "\n".join(lines) + "\n"
-
-
-STUDY_FILE = package_dir("taichi_gcm.data") / "study.json"
-COARSE_STUDY_FILE = STUDY_FILE.with_name("study-coarse.json")
-
-
-def study_error_bound(test: str, layout: str, alpha: float, rate: float, assembly: str | None,
-                      study_file: Path | None = None) -> dict:
-    """What the committed study (taichi_gcm/data/study.json) found for a run's settings: the row with
-    the same layout, damping and rate multiple, its errors against the reference, and on
-    which specimen the study was made. A setting the study did not cover says so."""
-    if study_file is None and assembly in ("coarse", "brazilian-coarse") and COARSE_STUDY_FILE.is_file():
-        hit = study_error_bound(test, layout, alpha, rate, assembly, COARSE_STUDY_FILE)
-        if hit["status"] == "studied":
-            return hit                                # the study made on the run's own specimen
-    path = Path(study_file or STUDY_FILE)
-    if not path.is_file():
-        return dict(status="no committed study", file=str(path))
-    import json
-    try:
-        study = json.loads(path.read_text())
-    except (OSError, ValueError) as exc:
-        return dict(status=f"unreadable study file: {exc}", file=str(path))
-    multiple = rate / lab_test(test).rate
-    for row in study.get("rows", []):
-        st = row["setting"]
-        if (row.get("supported") and st["layout"] == layout and math.isclose(st["alpha"], alpha)
-                and math.isclose(st["rate"], multiple, rel_tol=1e-6)):
-            return dict(status="studied", study_assembly=st["assembly"], run_assembly=assembly,
-                        setting=st, error_vs_reference=row["error_vs_reference"],
-                        reference=study["rows"][0]["setting"])
-    return dict(status="setting not covered by the study", rate_multiple=multiple, layout=layout, alpha=alpha)

@@ -64,6 +64,8 @@ def test_lab_result_fields_are_result_json(short_runs):
     res, api_dir, _ = short_runs
     result = json.loads((api_dir / "result.json").read_text())
     assert res.result == result and res.run_dir == api_dir
+    # the caller of the run (labrun, for the CLI and the API) adds the committed study's bound
+    assert result["study_error_bound"]["status"] in ("studied", "setting not covered by the study")
     assert res.E_GPa is not None and res.nu is not None        # the short run measures them
     for name in ("E_GPa", "nu", "peak_MPa", "strain_at_peak", "cracks_tension", "cracks_shear", "steps",
                  "status", "test", "params", "assembly"):

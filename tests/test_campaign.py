@@ -103,7 +103,7 @@ def test_strain_caps_default_per_test_and_a_shorter_capped_run_is_redone(tmp_pat
     from dataclasses import replace
     from taichi_gcm.campaign import finished_result
     from taichi_gcm.labrun import RunRequest
-    from taichi_gcm.protocol import LoadSettings
+    from taichi_gcm.labtests.loading import LoadSettings
     assert LoadSettings().max_strain_for("triaxial") == 0.06
     assert LoadSettings().max_strain_for("uniaxial") == LoadSettings().max_strain_for("brazilian") == 0.02
     assert LoadSettings(max_strain=0.01).max_strain_for("triaxial") == 0.01

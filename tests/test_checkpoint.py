@@ -195,9 +195,10 @@ def test_an_assembly_npz_is_not_a_checkpoint(tiny, tmp_path):
 def test_every_piece_of_run_state_is_checkpointed_or_derived(tiny):
     """A guard for later changes: new mutable state on the Solver, the State or the
     protocol driver must be added to the checkpoint (checkpoint.solver_arrays /
-    restore_solver, _Driver.SCALARS / ARRAYS) or listed here as derived."""
+    restore_solver, Driver.SCALARS / ARRAYS) or listed here as derived."""
     from taichi_gcm.materials import parameter_set
-    from taichi_gcm.protocol import LoadSettings, _Driver
+    from taichi_gcm.labtests.driver import Driver
+    from taichi_gcm.labtests.loading import LoadSettings
     from taichi_gcm.runio import HistoryWriter
     from taichi_gcm.scenes.labtest import build_scene
     from taichi_gcm.solver import Solver
@@ -211,7 +212,7 @@ def test_every_piece_of_run_state_is_checkpointed_or_derived(tiny):
     assert set(vars(sv.state)) == {"nd", "step"}
     arrays, meta = C.solver_arrays(sv)
     assert {k.split("/", 1)[1] for k in arrays if k.startswith("state/")} == set(sv.state.nd)
-    driver = _Driver(sc, sv, LoadSettings(confinement=1e6), HistoryWriter(None), None, {})
-    derived = {"sc", "sv", "ld", "hist", "bar", "stop", "ckpt", "snapshots", "t0", "elapsed_before", "radius", "area",
+    driver = Driver(sc, sv, LoadSettings(confinement=1e6), HistoryWriter(None), None, {})
+    derived = {"sc", "sv", "ld", "hist", "bar", "stop", "ckpt", "snapshots", "t0", "elapsed_before", "radius", "area", "lab",
                "rate"}
-    assert set(vars(driver)) == derived | set(_Driver.SCALARS) | set(_Driver.ARRAYS)
+    assert set(vars(driver)) == derived | set(Driver.SCALARS) | set(Driver.ARRAYS)

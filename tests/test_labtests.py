@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 from taichi_gcm.materials import parameter_set
-from taichi_gcm.protocol import LoadSettings, run_lab_test
+from taichi_gcm.labtests.loading import LoadSettings
+from taichi_gcm.labtests.run import run_lab_test
 from taichi_gcm.scenes.labtest import build_scene
 
 A1 = parameter_set("GCM-A1")
@@ -40,8 +41,12 @@ def test_uniaxial_run_directory(tiny, tmp_path):
     assert 5 < res["E_GPa"] < 200 and 0 < res["nu"] < 0.5 and res["peak_MPa"] > 10
     assert res["settings"] == dict(layout="gcm5", rate_m_per_step=FAST, alpha=0.7, mode="quasi-static",
                                    arch="cpu", precision="f64")
-    assert res["study_error_bound"]["status"] in ("studied", "setting not covered by the study",
-                                                  "no committed study")
+    # the run does not read the committed study (labrun, for the CLI and the campaign, adds its bound)
+    assert "study_error_bound" not in res
+    # the crack analytics of the run's own crack log, computed from the files it wrote
+    from taichi_gcm.analysis import analyse_run
+    assert res["crack_analysis"]["peak"]["cracks_final"] == res["cracks_tension"] + res["cracks_shear"] > 0
+    assert analyse_run(tmp_path)["bonds"] == res["crack_analysis"]["bonds"]
     assert json.loads((tmp_path / "result.json").read_text())["peak_MPa"] == pytest.approx(res["peak_MPa"])
     h = read_history(tmp_path / "history.csv")
     assert np.all(np.diff(h["step"]) > 0)

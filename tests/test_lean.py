@@ -7,7 +7,8 @@ import pytest
 from taichi_gcm import schema as K
 from taichi_gcm.builder import ModelBuilder
 from taichi_gcm.materials import parameter_set
-from taichi_gcm.protocol import LoadSettings, run_lab_test
+from taichi_gcm.labtests.loading import LoadSettings
+from taichi_gcm.labtests.run import run_lab_test
 from taichi_gcm.scenes.cube import lattice_cube
 from taichi_gcm.scenes.labtest import build_scene
 from taichi_gcm.solver import Solver
@@ -21,7 +22,9 @@ def test_brazilian_run_has_no_membrane_and_no_servo(tiny_disc, tiny):
     sc = build_scene("brazilian", tiny_disc.x, tiny_disc.r, tiny_disc.edges, tiny_disc.geometry, A1)
     res = run_lab_test(sc, LoadSettings(rate=1e-8, max_steps=200))
     feat, alloc = res["compiled_features"], res["allocated"]
-    assert feat["servo"] is False and feat["membrane_panels"] == 0 and feat["walls"] == 2
+    assert feat["servo"] is False and feat["membrane_panels"] == 0 and feat["walls"] is True and feat["n_walls"] == 2
+    assert feat == dict(sc.model.features.as_dict(), serial=feat["serial"], parallel_walls=False, n_walls=2,
+                        membrane_panels=0, storage=feat["storage"])
     # every wall array holds the two platens only: 3 vec3 rows of f64 per wall
     assert alloc["state.wall"] == 2 * 3 * 3 * 8 and alloc["model.wall_geom"] == 2 * 3 * 3 * 8
     tri = build_scene("triaxial", tiny.x, tiny.r, tiny.edges, tiny.geometry, A1)

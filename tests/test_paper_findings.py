@@ -13,7 +13,8 @@ import pytest
 
 from taichi_gcm.materials import parameter_set
 from taichi_gcm.measure import mohr_coulomb
-from taichi_gcm.protocol import LoadSettings, run_lab_test
+from taichi_gcm.labtests.loading import LoadSettings
+from taichi_gcm.labtests.run import run_lab_test
 from taichi_gcm.scenes.labtest import SceneSettings, build_scene
 
 RATE = 1e-8

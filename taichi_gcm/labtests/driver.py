@@ -1,0 +1,235 @@
+"""The step loop of one lab test: a resumable state machine with its measurements
+(paper section 3, SPEC §5).
+
+Phases: an isotropic stage when the test has a membrane (every wall servo-driven to the
+confining stress, until each platen and each ring of panels holds it), then loading (the
+top platen moves at the test's rate) until the stress falls below ``stop_fraction`` of the
+peak after cracking started, or a strain / step cap. Every ``record_every`` steps a record
+(one host synchronisation): what it measures is the test's (``LabTest.measure``).
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from ..errors import GcmError, Interrupted
+from ..measure import radial_strain
+
+
+class Driver:
+    """The step loop of one lab test, with its measurements.
+
+    A resumable state machine: ``phase`` is one of ``iso-start``, ``isotropic``,
+    ``load-start``, ``loading``, ``done``; every loop variable is an attribute listed in
+    SCALARS or ARRAYS, so a checkpoint taken at the end of a loop iteration (the solver
+    has just synchronised) restores the loop exactly.
+    """
+
+    SCALARS = ("phase", "reason", "ref_gap", "peak", "iso_steps", "ok_records", "err_groups", "load_steps")
+    ARRAYS = ("ref_x", "ref_panels", "iso_window")
+    ISO_WINDOW = 5                                 # records averaged by the isotropic criterion
+
+    def __init__(self, scene, solver, load, history, bar, stop, checkpointer=None, t0=None):
+        self.sc, self.sv, self.ld, self.hist, self.bar, self.stop = scene, solver, load, history, bar, stop
+        self.ckpt = checkpointer
+        self.snapshots = None                    # runio.SnapshotWriter, or none taken
+        self.t0 = time.time() if t0 is None else t0
+        self.elapsed_before = 0.0                # wall time of the segments before a resume [s]
+        self.lab = scene.lab                     # the test's record: rate, cap, what a record measures
+        g = scene.geometry
+        self.radius = 0.5 * g["diameter"]
+        self.area = math.pi * self.radius ** 2
+        self.rate = load.rate_for(self.lab)
+        self.phase = "iso-start" if self.lab.membrane else "load-start"
+        self.reason = "finished"
+        self.ref_gap = scene.height0
+        self.ref_x = scene.model.host["x0"]
+        self.ref_panels = None
+        self.iso_window = None                   # (ISO_WINDOW, groups) last group stresses / target
+        self.peak = 0.0
+        self.iso_steps = 0
+        self.ok_records = 0
+        self.err_groups = math.nan
+        self.load_steps = 0
+
+    def run(self):
+        if self.phase == "iso-start":
+            self.isotropic_start()
+        if self.phase == "isotropic":
+            self.isotropic()
+        if self.phase == "load-start":
+            self.load_start()
+        if self.phase == "loading":
+            self.load()
+
+    def elapsed(self) -> float:
+        return self.elapsed_before + (time.time() - self.t0)
+
+    # -- checkpoints -----------------------------------------------------------
+    def checkpoint(self, force: bool = False):
+        """Write a checkpoint if one is due (or ``force``); call only right after a
+        synchronised solver.step, at the end of a loop iteration."""
+        if self.ckpt is None or not (force or self.ckpt.due(self.sv.state.step)):
+            return
+        meta = {k: getattr(self, k) for k in self.SCALARS}
+        arrays = {k: getattr(self, k) for k in self.ARRAYS}
+        self.ckpt.save(self.sv, meta, arrays, self.hist.rows, self.elapsed())
+
+    def restore(self, ckpt):
+        """Continue from a checkpoint: loop variables and history so far (the solver's state
+        is restored by the caller, ``checkpoint.restore_solver``)."""
+        for k in self.SCALARS:
+            setattr(self, k, ckpt.meta["driver"][k])
+        for k in self.ARRAYS:
+            key = f"driver/{k}"
+            setattr(self, k, ckpt.arrays[key].copy() if key in ckpt.arrays else None)
+        self.hist.add_rows(ckpt.meta["history"])
+        self.elapsed_before = float(ckpt.meta.get("elapsed_s", 0.0))
+
+    def snapshot(self):
+        """Save the particle state if a snapshot is due (right after a record)."""
+        if self.snapshots is not None and self.snapshots.due(self.load_steps):
+            self.snapshots.write(self.sv)
+
+    # -- measurement -----------------------------------------------------------
+    def _gap(self):
+        w = self.sv.state.wall_positions()
+        return float(w[self.sc.top, 2] - w[self.sc.bottom, 2])
+
+    def _platen_load(self):
+        f = self.sv.state.wall_forces()
+        return 0.5 * (f[self.sc.top] + f[self.sc.bottom])
+
+    def _lateral(self):
+        """Lateral strain, compression positive."""
+        if len(self.sc.membrane):
+            return float(np.mean(self._panel_inward()) / self.radius)
+        return -radial_strain(self.ref_x, self.sv.state.positions())
+
+    def _panel_inward(self):
+        w = self.sv.state.wall_positions()[self.sc.membrane]
+        n = self.sc.model.host["wall_n"][self.sc.membrane]
+        return np.einsum("ij,ij->i", w - self.ref_panels, n)
+
+    def _confinement(self):
+        if not len(self.sc.membrane):
+            return 0.0
+        f = self.sv.state.wall_forces()[self.sc.membrane]
+        return float(np.sum(f) / np.sum(self.sc.panel_area))
+
+    def record(self):
+        load = self._platen_load()
+        disp = self.ref_gap - self._gap()
+        strain, stress, lateral = self.lab.measure(disp, load, self.ref_gap, self.sc.geometry, self._lateral)
+        ten, she = self.sv.crack_counts()
+        row = (self.sv.state.step, strain, lateral, strain + 2 * lateral, stress / 1e6,
+               self._confinement() / 1e6, ten, she, disp, load)
+        self.hist.add(row)
+        return strain, stress, ten + she
+
+    # -- phases ----------------------------------------------------------------
+    def _check_stop(self):
+        if self.stop["signal"] is not None:
+            self.checkpoint(force=True)             # the loop top: same state as the last iteration's end
+            raise Interrupted("interrupted")
+
+    def _iso_walls(self):
+        sc = self.sc
+        walls = np.concatenate([[sc.bottom, sc.top], sc.membrane])
+        areas = np.concatenate([[self.area, self.area], sc.panel_area])
+        return walls, areas
+
+    def iso_groups(self):
+        """Group of each isotropic wall: 0 bottom platen, 1 top platen, 2.. one ring of
+        membrane panels per level (panels at the same height)."""
+        z = self.sc.model.host["wall_x"][self.sc.membrane, 2]          # as built: panels move radially
+        _, level = np.unique(np.round(z / max(self.sc.height0, 1e-30), 9), return_inverse=True)
+        return np.concatenate([[0, 1], 2 + level])
+
+    def isotropic_start(self):
+        """Servo every wall to the confining stress (no confinement: no isotropic phase)."""
+        st, sc, ld = self.sv.state, self.sc, self.ld
+        walls, areas = self._iso_walls()
+        st.set_servo(walls, ld.confinement * areas, ld.servo_gain)
+        self.phase = "isotropic"
+        if ld.confinement <= 0:
+            st.set_servo(walls, 0.0, 0.0)
+            self.ref_panels = st.wall_positions()[sc.membrane]
+            self.phase = "load-start"
+
+    def isotropic(self):
+        """Servo every wall to the confining stress until all are within tolerance."""
+        st, sc, ld = self.sv.state, self.sc, self.ld
+        target = ld.confinement
+        walls, areas = self._iso_walls()
+        group = self.iso_groups()
+        group_area = np.bincount(group, weights=areas)
+        if self.iso_window is None:
+            self.iso_window = np.full((self.ISO_WINDOW, group_area.size), np.nan)
+        while self.iso_steps < ld.iso_max_steps:
+            self._check_stop()
+            self.sv.step(ld.record_every)
+            self.iso_steps += ld.record_every
+            f = st.wall_forces()[walls]
+            # each platen and each ring of panels, as a stress over its area / target,
+            # averaged over the last records (single panels touch a few particles each)
+            ratio = np.bincount(group, weights=f) / (target * group_area)
+            self.iso_window = np.vstack([self.iso_window[1:], ratio])
+            self.err_groups = float(np.max(np.abs(np.mean(self.iso_window, axis=0) - 1.0)))
+            self.ok_records = self.ok_records + 1
+            self.bar.show(f"isotropic {target / 1e6:.1f} MPa: step {st.step}, worst group error {self.err_groups:.2%}")
+            if self.ok_records >= self.ISO_WINDOW and self.err_groups < ld.iso_tolerance:
+                break
+            self.checkpoint()
+        else:
+            raise GcmError(f"isotropic confinement of {target / 1e6:g} MPa not reached within "
+                           f"{ld.iso_max_steps} steps (error {self.err_groups:.1%}); raise iso_max_steps or "
+                           "the servo gain")
+        st.set_servo([sc.bottom, sc.top], 0.0, 0.0)
+        self.ref_gap = self._gap()
+        self.ref_x = st.positions()
+        self.ref_panels = st.wall_positions()[sc.membrane]
+        self.phase = "load-start"
+
+    def load_start(self):
+        st, sc = self.sv.state, self.sc
+        # the rate is per step: a speed of rate / dt (dt = 1 in quasi-static mode)
+        st.set_wall_velocity([sc.bottom, sc.top], [[0.0, 0.0, 0.0], [0.0, 0.0, -self.rate / self.sv.model.dt]])
+        if self.ref_panels is None:
+            self.ref_panels = st.wall_positions()[sc.membrane]
+        self.record()
+        self.snapshot()
+        self.phase = "loading"
+
+    def fraction_of_cap(self, strain: float) -> float:
+        """How far the loading is towards its strain or step cap (the nearer one)."""
+        ld = self.ld
+        steps = self.load_steps / ld.max_steps if ld.max_steps else 0.0
+        return max(strain / ld.max_strain_for(self.lab), steps, 0.0)
+
+    def load(self):
+        st, ld = self.sv.state, self.ld
+        while True:
+            self._check_stop()
+            self.sv.step(ld.record_every)
+            self.load_steps += ld.record_every
+            strain, stress, cracks = self.record()
+            self.snapshot()
+            self.peak = max(self.peak, stress)
+            ten, she = self.sv.crack_counts()
+            self.bar.show(f"step {st.step}  strain {strain * 100:.3f}%  stress {stress / 1e6:.1f} MPa  "
+                          f"peak {self.peak / 1e6:.1f}  cracks {ten}t/{she}s",
+                          fraction=self.fraction_of_cap(strain))
+            if cracks > 0 and self.peak > 0 and stress < ld.stop_fraction * self.peak:
+                self.reason = "post-peak"
+                break
+            if strain >= ld.max_strain_for(self.lab):
+                self.reason = "strain cap"
+                break
+            if ld.max_steps is not None and self.load_steps >= ld.max_steps:
+                self.reason = "step cap"
+                break
+            self.checkpoint()
+        self.phase = "done"

@@ -1,0 +1,86 @@
+"""The loading settings of a lab test and their checks (paper section 3, SPEC §5).
+
+What is the same for every test kind; what differs (the paper's rate, the strain cap,
+whether a confinement applies) comes from the test's record (``labtests.LabTest``).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..errors import InputError
+from . import LAB_TESTS, lab_test
+
+
+@dataclass(frozen=True)
+class LoadSettings:
+    """Loading protocol of a lab test (SI units; rates in m per quasi-static step).
+
+    rate          : platen speed (default: the paper's, ``LabTest.rate``)
+    confinement   : confining stress of a test with a membrane (the triaxial test) [Pa]
+    stop_fraction : stop when the stress falls below this fraction of the peak
+    max_strain    : stop at this axial strain (Brazilian: platen displacement / D); default
+                    the test's ``LabTest.max_strain`` (2% uniaxial and Brazilian, 6% triaxial)
+    max_steps     : stop after this many loading steps (None: no cap)
+    record_every  : steps between measurements
+    servo_gain    : membrane / isotropic servo gain (0 < gain < 1)
+    iso_tolerance : isotropic phase ends when each platen and each ring of membrane panels,
+                    averaged over the last ``ISO_WINDOW`` records, is within this fraction
+                    of the target
+    iso_max_steps : cap of the isotropic phase
+    max_rate_multiple : rates above this multiple of the paper's are refused: the error-
+                    against-run-time study (docs/study.md) finds x8 within 2% and results that
+                    depend on the rate at x100 (set it higher to run such a test anyway)
+    """
+
+    rate: float | None = None
+    confinement: float = 0.0
+    stop_fraction: float = 0.7
+    max_strain: float | None = None
+    max_steps: int | None = None
+    record_every: int = 100
+    servo_gain: float = 0.3
+    iso_tolerance: float = 0.02
+    iso_max_steps: int = 200_000
+    max_rate_multiple: float = 20.0
+
+    def rate_for(self, test) -> float:
+        """The platen speed of ``test`` (a name or a LabTest): ``rate``, else the paper's."""
+        return lab_test(test).rate if self.rate is None else float(self.rate)
+
+    def max_strain_for(self, test) -> float:
+        """The strain cap of ``test``: ``max_strain``, else the test's default."""
+        return lab_test(test).max_strain if self.max_strain is None else float(self.max_strain)
+
+    def validate(self, test: str, geometry: dict | None = None) -> None:
+        """Refuse impossible settings; with ``geometry``, also a rate that would crush the
+        specimen within a thousand steps."""
+        lab = lab_test(test)
+        rate, paper = self.rate_for(lab), lab.rate
+        if not (math.isfinite(rate) and rate > 0):
+            raise InputError(f"loading rate must be a number > 0 (m per step), got {rate}")
+        size = geometry.get("height", geometry.get("diameter")) if geometry else math.inf
+        if rate > 1e-3 * size:
+            when = f"in {size / rate:.0f} steps" if size / rate >= 1.5 else "in a single step"
+            raise InputError(f"loading rate {rate:g} m/step would crush the {size * 1e3:.3g} mm specimen "
+                             f"{when}; use at most {1e-3 * size:.3g} (default "
+                             f"{paper:g})")
+        if geometry and rate > self.max_rate_multiple * paper:     # after the crush check
+            raise InputError(f"loading rate {rate:g} m/step is {rate / paper:.0f}x the paper's "
+                             f"quasi-static {lab.name} rate {paper:g}: above ~{self.max_rate_multiple:g}x "
+                             "the results depend on the rate (docs/study.md: x8 keeps E and q_u within 2%); "
+                             "lower --rate, or pass --allow-fast-rate to run it anyway")
+        if not (0 < self.stop_fraction < 1):
+            raise InputError(f"stop_fraction must be in (0, 1), got {self.stop_fraction}")
+        if not (self.confinement >= 0 and math.isfinite(self.confinement)):
+            raise InputError(f"confinement must be >= 0, got {self.confinement}")
+        if self.confinement > 0 and not lab.membrane:
+            confined = ", ".join(t.name for t in LAB_TESTS.values() if t.membrane)
+            raise InputError(f"a confinement is only applied in the {confined} test, not the {lab.name} test")
+        if self.confinement > 1e9:
+            raise InputError(f"confinement {self.confinement / 1e6:g} MPa is implausible: give it in MPa "
+                             "(e.g. 10 for 10 MPa)")
+        if not (0 < self.servo_gain < 1):
+            raise InputError(f"servo_gain must be in (0, 1), got {self.servo_gain}")
+        if self.record_every < 1:
+            raise InputError("record_every must be >= 1")
