@@ -30,16 +30,16 @@ TOL_X, TOL_F, TOL_WALL = 1e-9, 1e-6, 1e-6
 
 
 def run_scene(arch: str, specimen_name: str, steps: int, layout: str, out: str) -> int:
-    from taichi_gcm import backend
+    from taichi_gcm.engine import backend
     backend.init(arch)
     import numpy as np
     import taichi as ti
     if arch == "cuda" and ti.lang.impl.current_cfg().arch != ti.cuda:
         print("no CUDA device: Taichi fell back to", ti.lang.impl.current_cfg().arch, file=sys.stderr)
         return 3
-    from taichi_gcm.materials import parameter_set
-    from taichi_gcm.scenes.labtest import SceneSettings, build_scene
-    from taichi_gcm.solver import Solver
+    from taichi_gcm.engine.materials import parameter_set
+    from taichi_gcm.labtests.scene import SceneSettings, build_scene
+    from taichi_gcm.engine.solver import Solver
     from benchmarks.specimens import specimen
     d = specimen(specimen_name)
     geometry = {"kind": "cylinder", "diameter": float(d["diameter"]), "height": float(d["height"])}

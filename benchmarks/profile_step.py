@@ -33,19 +33,19 @@ def main(argv=None) -> int:
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--steps", type=int, default=300)
     p.add_argument("--storage", default="fields", choices=["ndarray", "fields"],
-                   help="where the hot arrays live (taichi_gcm/fields.py, Storage)")
+                   help="where the hot arrays live (taichi_gcm/engine/fields.py, Storage)")
     p.add_argument("--json")
     args = p.parse_args(argv)
-    from taichi_gcm import backend
+    from taichi_gcm.engine import backend
     backend.init("cpu", threads=args.threads)
     import numpy as np
     import taichi as ti
-    from taichi_gcm import kernels as K
-    from taichi_gcm.contacts import contact_phase
-    from taichi_gcm.materials import parameter_set
-    from taichi_gcm.scenes.labtest import SceneSettings, build_scene
-    from taichi_gcm.solver import Solver
-    from taichi_gcm.fields import STORAGES, nd_f, nd_f2, nd_i, nd_i2, nd_v3_2
+    from taichi_gcm.engine import kernels as K
+    from taichi_gcm.engine.contacts import contact_phase
+    from taichi_gcm.engine.materials import parameter_set
+    from taichi_gcm.labtests.scene import SceneSettings, build_scene
+    from taichi_gcm.engine.solver import Solver
+    from taichi_gcm.engine.fields import STORAGES, nd_f, nd_f2, nd_i, nd_i2, nd_v3_2
     h = STORAGES[args.storage]             # annotations of the hot arrays
     from benchmarks.specimens import specimen
 

@@ -26,7 +26,7 @@ def main(argv=None) -> int:
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--json")
     args = p.parse_args(argv)
-    from taichi_gcm import backend
+    from taichi_gcm.engine import backend
     backend.init("cpu", threads=args.threads)
     import numpy as np
     import taichi as ti

@@ -43,12 +43,12 @@ YADE_STEPS = {"coarse": 400, "fine": 200, "s125k": 30, "s1m": 0}
 def worker(cfg: dict) -> dict:
     """One measurement in this (fresh) process: returns a JSON-able record."""
     t_start = time.perf_counter()
-    from taichi_gcm import backend
+    from taichi_gcm.engine import backend
     backend.init(cfg.get("arch", "cpu"), threads=cfg["threads"], precision=cfg["precision"])
     import numpy as np
-    from taichi_gcm.materials import parameter_set
-    from taichi_gcm.scenes.labtest import SceneSettings, build_scene
-    from taichi_gcm.solver import Solver
+    from taichi_gcm.engine.materials import parameter_set
+    from taichi_gcm.labtests.scene import SceneSettings, build_scene
+    from taichi_gcm.engine.solver import Solver
     from benchmarks.specimens import specimen
     d = specimen(cfg["specimen"])
     geometry = {"kind": "cylinder", "diameter": float(d["diameter"]), "height": float(d["height"])}

@@ -5,7 +5,8 @@
 Shows the library API end to end: a scene built with ModelBuilder (inside
 ``compression_cube``), a Solver stepping it, and the boundary layers' reactions.
 """
-from taichi_gcm import backend, parameter_set
+from taichi_gcm.engine import backend
+from taichi_gcm import parameter_set
 from taichi_gcm.scenes.cube import run_cube_compression
 
 if __name__ == "__main__":

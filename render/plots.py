@@ -163,16 +163,16 @@ def mohr_coulomb(spec) -> tuple[float, float]:
 
 def friction_cohesion(q: float, n: float) -> tuple[float, float]:
     """(phi [deg], c [MPa]) of the line sigma_1 = q + N sigma_3 (N > 0)."""
-    from taichi_gcm.measure import friction_cohesion as phi_c
+    from taichi_gcm.labtests.measure import friction_cohesion as phi_c
     return phi_c(q, n)
 
 
 def fit_mohr_coulomb(points) -> tuple[float, float]:
     """Least-squares (q [MPa], N [-]) of sigma_1 = q + N sigma_3 through ``points``
-    (n, 2) = (sigma_3, sigma_1) [MPa] (``taichi_gcm.measure.mohr_coulomb``); needs two
+    (n, 2) = (sigma_3, sigma_1) [MPa] (``taichi_gcm.labtests.measure.mohr_coulomb``); needs two
     distinct sigma_3 and a positive slope."""
     from taichi_gcm.errors import GcmError
-    from taichi_gcm.measure import mohr_coulomb as fit
+    from taichi_gcm.labtests.measure import mohr_coulomb as fit
     pts = np.asarray(points, dtype=float).reshape(-1, 2)
     try:
         line = fit(pts[:, 0], pts[:, 1])

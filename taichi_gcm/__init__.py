@@ -1,7 +1,7 @@
 """taichi-gcm: bonded rigid spherical particles with the 3D generalized contact model
 (3D-GCM, Monteiro Azevedo & Lemos) for rock fracture, on Taichi.
 
-Importing the package does not initialise Taichi; see ``taichi_gcm.backend.init``.
+Importing the package does not initialise Taichi; see ``taichi_gcm.engine.backend.init``.
 
 One call runs a lab test (the run of ``taichi-gcm run``) and returns a ``LabResult``::
 
@@ -12,8 +12,8 @@ One call runs a lab test (the run of ``taichi-gcm run``) and returns a ``LabResu
 ``run_test``, ``load_result`` and ``LabResult`` live in ``taichi_gcm.api``, imported on
 first use so that ``import taichi_gcm`` stays light.
 """
-from .errors import BlowUpError, CapacityError, GcmError, InputError
-from .materials import PARAMETER_SETS, Material, parameter_set
+from taichi_gcm.errors import BlowUpError, CapacityError, GcmError, InputError
+from taichi_gcm.engine.materials import PARAMETER_SETS, Material, parameter_set
 
 __version__ = "0.2.0"   # the one place; pyproject.toml reads it
 
@@ -25,7 +25,7 @@ _API = ("LabResult", "load_result", "run_test")
 
 def __getattr__(name):
     if name in _API:
-        from . import api
+        from taichi_gcm import api
         return getattr(api, name)
     raise AttributeError(f"module 'taichi_gcm' has no attribute {name!r}")
 

@@ -1,7 +1,7 @@
 """``python -m taichi_gcm ...``: the same as the ``taichi-gcm`` command."""
 import sys
 
-from .cli import main
+from taichi_gcm.cli import main
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError
+from taichi_gcm.errors import InputError
 
 # history.csv columns holding whole numbers (the rest are floats)
 _INT_COLUMNS = ("step", "cracks_tension", "cracks_shear")
@@ -46,14 +46,14 @@ def run_in_dir(request, out, *, arch: str = "cpu", threads: int | None = None, p
     The one implementation behind ``taichi-gcm run`` and ``run_test`` (crack maps are
     drawn by the caller, ``write_crack_maps``). ``out`` holding an earlier run is
     refused unless ``overwrite``; it is locked from here to the end of the run (rundir)."""
-    from .labrun import check_out_dir, check_request, check_snapshot_every, run_request
-    from .rundir import check_fresh, locked
+    from taichi_gcm.labtests.request import check_out_dir, check_request, check_snapshot_every, run_request
+    from taichi_gcm.rundir import check_fresh, locked
     check_request(request, checkpoint_every)
     check_snapshot_every(request, snapshot_every)
     check_out_dir(out)
     check_fresh(out, overwrite)
     with locked(out, note=f"{request.test} run"):              # a second writer is refused before Taichi starts
-        from .backend import init
+        from taichi_gcm.engine.backend import init
         init(arch=arch, threads=threads)
         return run_request(request, out, progress=progress, checkpoint_every=checkpoint_every,
                            snapshot_every=snapshot_every, overwrite=overwrite)
@@ -95,7 +95,7 @@ def run_test(test: str, assembly: str | None = None, params: str = "GCM-A1", out
 
     Raises InputError for bad input (before any work), another GcmError if the run fails.
     """
-    from .labrun import RunRequest
+    from taichi_gcm.labtests.request import RunRequest
     known = [f.name for f in fields(RunRequest) if f.name not in ("test", "params", "assembly")]
     unknown = sorted(set(options) - set(known))
     if unknown:

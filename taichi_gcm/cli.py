@@ -18,9 +18,9 @@ import argparse
 import sys
 from pathlib import Path
 
-from . import __version__
-from .errors import GcmError, InputError
-from .labtests import LAB_TESTS
+from taichi_gcm import __version__
+from taichi_gcm.errors import GcmError, InputError
+from taichi_gcm.labtests import LAB_TESTS
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -151,7 +151,7 @@ def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] == "render":
         return _render(argv[1:])
-    from . import provenance
+    from taichi_gcm import provenance
     recorded = provenance.set_command(["taichi-gcm", *argv])    # result.json's provenance.command
     try:
         args = build_parser().parse_args(argv)
@@ -159,7 +159,7 @@ def main(argv=None) -> int:
             raise InputError("give a command: run, resume, table2, study, stability, cube, genesis or render "
                              "(taichi-gcm --help lists them)")
         if args.command == "genesis":
-            from .genesis import run_genesis_cli
+            from taichi_gcm.genesis.pipeline import run_genesis_cli
             return run_genesis_cli(args.assembly, seed=args.seed, no_cache=args.no_cache, out=args.out)
         if args.command == "cube":
             return _cube(args)
@@ -182,7 +182,7 @@ def main(argv=None) -> int:
         print("taichi-gcm: run failed: out of memory", file=sys.stderr)
         return EXIT_FAIL
     except GcmError as exc:
-        from .errors import Interrupted
+        from taichi_gcm.errors import Interrupted
         print(f"taichi-gcm: {'interrupted' if isinstance(exc, Interrupted) else 'run failed'}: {exc}",
               file=sys.stderr)
         return EXIT_INTERRUPTED if isinstance(exc, Interrupted) else EXIT_FAIL
@@ -205,8 +205,8 @@ def _render(argv) -> int:
 
 
 def _run(args) -> int:
-    from .api import default_run_dir, run_in_dir
-    from .labrun import RunRequest
+    from taichi_gcm.api import default_run_dir, run_in_dir
+    from taichi_gcm.labtests.request import RunRequest
     if args.assembly and args.specimen:
         raise InputError("give either --assembly or --specimen, not both")
     request = RunRequest(test=args.test, params=args.params, assembly=args.assembly or args.specimen,
@@ -229,13 +229,13 @@ def _out_dir(text: str, flag: str = "--out") -> Path:
 
 
 def _resume(args) -> int:
-    from .backend import check_threads
-    from .labrun import check_resume_dir, resume_run
-    from .rundir import locked
+    from taichi_gcm.engine.backend import check_threads
+    from taichi_gcm.labtests.request import check_resume_dir, resume_run
+    from taichi_gcm.rundir import locked
     check_threads(args.threads)
     out = check_resume_dir(args.run_dir)
     with locked(out, note="resume"):                        # refused while another process writes it
-        from .backend import init
+        from taichi_gcm.engine.backend import init
         init(arch=args.arch, threads=args.threads)
         result = resume_run(out, progress=not args.no_progress,
                             say=lambda line: print(f"taichi-gcm: {line}", file=sys.stderr))
@@ -255,7 +255,7 @@ def _report(args, out: Path, result: dict, what: str) -> int:
 
 
 def _table2(args) -> int:
-    from .campaign import PAPER_TABLE2, ROCK, CampaignSettings, run_campaign
+    from taichi_gcm.studies.campaign import PAPER_TABLE2, ROCK, CampaignSettings, run_campaign
     try:
         confinements = tuple(float(c) for c in args.confinements.split(",") if c.strip())
     except ValueError:
@@ -265,8 +265,8 @@ def _table2(args) -> int:
     settings = CampaignSettings(sets=tuple(s.strip() for s in args.sets.split(",") if s.strip()),
                                 confinements_MPa=confinements, assembly=args.assembly, disc=args.disc,
                                 layout=args.layout, rate=args.rate, brazilian_rate=args.brazilian_rate)
-    from .campaign import check_campaign
-    from .labrun import check_out_dir
+    from taichi_gcm.studies.campaign import check_campaign
+    from taichi_gcm.labtests.request import check_out_dir
     check_campaign(settings, args.workers, args.scheduler)  # every run's inputs, before the first starts
     check_out_dir(_out_dir(args.out))
     table = run_campaign(settings, args.out, workers=args.workers, scheduler=args.scheduler, overwrite=args.overwrite)
@@ -285,7 +285,7 @@ def _table2(args) -> int:
 
 
 def _study(args) -> int:
-    from .study import StudySettings, run_study
+    from taichi_gcm.studies.study import StudySettings, run_study
     extra = tuple(a.strip() for a in args.resolutions.split(",") if a.strip())
     s = StudySettings(params=args.params, assembly=args.assembly, disc=args.disc, assemblies=extra)
     if args.quick:
@@ -293,8 +293,8 @@ def _study(args) -> int:
                           rates=(4.0, 2.0, 1.0), layouts=("pcm", "gcm5"), alphas=(0.7,),
                           reference=dict(rate=0.5, layout="gcm5"))
     s = _study_overrides(s, args)
-    from .labrun import check_out_dir
-    from .study import check_study
+    from taichi_gcm.labtests.request import check_out_dir
+    from taichi_gcm.studies.study import check_study
     check_study(s)                                          # every run's inputs, before --out is made
     check_out_dir(_out_dir(args.out))
     study = run_study(s, _out_dir(args.out), overwrite=args.overwrite)
@@ -311,7 +311,7 @@ def _study_overrides(s, args):
     """The study's knob values from --rates/--layouts/--alphas/--base-rate/--reference."""
     from dataclasses import replace
 
-    from .layouts import parse_layout as parse
+    from taichi_gcm.engine.layouts import parse_layout as parse
 
     def parse_layout(text, flag="--layouts"):
         try:
@@ -349,9 +349,9 @@ def _study_overrides(s, args):
 
 
 def _stability(args) -> int:
-    from .stability import run_suite, table
-    from .labrun import check_out_dir
-    from .stability import CASES
+    from taichi_gcm.verification.suite import run_suite, table
+    from taichi_gcm.labtests.request import check_out_dir
+    from taichi_gcm.verification.suite import CASES
     cases = [c.strip() for c in args.cases.split(",") if c.strip()]
     unknown = [c for c in cases if c not in CASES]
     if unknown or (args.cases.strip() and not cases):
@@ -365,8 +365,8 @@ def _stability(args) -> int:
 
 
 def _cube(args) -> int:
-    from .labrun import resolve_material
-    from .scenes.cube import check_cube, run_cube_compression
+    from taichi_gcm.labtests.request import resolve_material
+    from taichi_gcm.scenes.cube import check_cube, run_cube_compression
     material = resolve_material(args.params)
     check_cube(args.n_side, args.layout, args.out)
     res = run_cube_compression(material, n_side=args.n_side, steps=args.steps,
@@ -378,7 +378,7 @@ def _cube(args) -> int:
 
 
 def _crack_map(out: Path) -> None:
-    from .api import write_crack_maps
+    from taichi_gcm.api import write_crack_maps
     try:
         write_crack_maps(out)                # crack_map.png, crack_map_peak.png (where it failed)
     except ImportError as exc:                               # pragma: no cover

@@ -67,7 +67,7 @@ def software() -> dict:
     """Versions of taichi-gcm (with its git commit, or None) and of what it runs on."""
     import numpy as np
     import taichi as ti
-    from . import __version__
+    from taichi_gcm import __version__
     commit, dirty = _git()
     version = ti.__version__
     return dict(taichi_gcm=__version__, git_commit=commit, git_dirty=dirty,
@@ -96,7 +96,7 @@ def _git() -> tuple[str | None, bool | None]:
 def runtime() -> dict:
     """Where this process runs the engine: the arch Taichi really initialised (after any
     fallback), the one asked for, the precision, the CPU threads and the host."""
-    from .backend import current_settings
+    from taichi_gcm.engine.backend import current_settings
     asked = current_settings()
     arch = taichi_arch = threads = None
     try:

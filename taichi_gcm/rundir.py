@@ -25,7 +25,7 @@ import time
 from contextlib import contextmanager
 from pathlib import Path
 
-from .errors import InputError
+from taichi_gcm.errors import InputError
 
 LOCK_NAME = ".taichi-gcm.lock"
 # what a run (and `taichi-gcm render`) writes into its directory

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import schema as K
+from taichi_gcm.engine import schema as K
 
 HISTORY_COLUMNS = ("step", "axial_strain", "lateral_strain", "volumetric_strain", "axial_stress_MPa",
                    "confinement_MPa", "cracks_tension", "cracks_shear", "platen_disp_m", "load_N")

@@ -7,7 +7,7 @@ scene's memory goes with it and compiled kernels are shared (a reset would recom
 import numpy as np
 import pytest
 
-from taichi_gcm import backend
+from taichi_gcm.engine import backend
 
 
 @pytest.fixture(scope="session", autouse=True)
@@ -37,11 +37,11 @@ def assembly_cache(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def tiny(assembly_cache):
-    from taichi_gcm.labrun import load_assembly
+    from taichi_gcm.labtests.request import load_assembly
     return load_assembly("tiny")
 
 
 @pytest.fixture(scope="session")
 def tiny_disc(assembly_cache):
-    from taichi_gcm.labrun import load_assembly
+    from taichi_gcm.labtests.request import load_assembly
     return load_assembly("tiny-disc")

@@ -18,9 +18,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from taichi_gcm import backend
-from taichi_gcm.assembly import FORMAT
-from taichi_gcm.checkpoint import decode, encode
+from taichi_gcm.engine import backend
+from taichi_gcm.genesis.assembly import FORMAT
+from taichi_gcm.labtests.checkpoint import decode, encode
 from taichi_gcm.cli import main
 
 CORES_LIMIT = backend.MAX_THREADS_PER_CORE * backend.usable_cores()
@@ -53,7 +53,7 @@ def npz(**arrays) -> bytes:
 @pytest.fixture(scope="module")
 def base(tmp_path_factory, assembly_cache):
     """A finished tiny uniaxial run with checkpoints, the tiny assemblies' arrays."""
-    from taichi_gcm.labrun import load_assembly
+    from taichi_gcm.labtests.request import load_assembly
     root = tmp_path_factory.mktemp("bad-input-base")
     run = root / "run"
     assert main(["run", "uniaxial", "--assembly", "tiny", "--max-steps", "300", "--checkpoint-every", "100",
@@ -817,7 +817,7 @@ def test_resume_refuses_before_touching_the_run(case, ws, base, capsys):
 
 def test_scene_too_large_for_the_memory_left_is_refused_with_both_numbers(ws, base, capsys, monkeypatch):
     """The estimate against what is available: a tiny run on a machine with 1 MiB free."""
-    from taichi_gcm import memory
+    from taichi_gcm.engine import memory
     monkeypatch.setattr(memory, "available_bytes", lambda: 2**20)
     line = refused(RUN + ["--out", str(ws / "out")], capsys, ws, "needs about")
     assert "tiny: a scene of" in line and "more than the 0.000977 GiB of memory available" in line
@@ -826,7 +826,7 @@ def test_scene_too_large_for_the_memory_left_is_refused_with_both_numbers(ws, ba
 def test_memory_constants_are_not_below_the_measurement():
     """The estimate's bytes per particle, bond and bond point are at least what the
     engine allocates (memory_layout measures it), and not stale by more than 2x."""
-    from taichi_gcm import memory
+    from taichi_gcm.engine import memory
     measured = memory.memory_layout()
     for key, declared in (("per_particle", memory.BYTES_PER_PARTICLE), ("per_bond", memory.BYTES_PER_BOND),
                           ("per_bond_point", memory.BYTES_PER_BOND_POINT)):

@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from taichi_gcm.campaign import CampaignSettings, format_markdown, plan, run_campaign, summarise
+from taichi_gcm.studies.campaign import CampaignSettings, format_markdown, plan, run_campaign, summarise
 from taichi_gcm.errors import InputError
 
 QUICK = dict(sets=("GCM-A1",), confinements_MPa=(10.0,), assembly="tiny", disc="tiny-disc", rate=1e-8,
@@ -64,7 +64,7 @@ def test_campaign_on_a_local_dask_cluster(tmp_path, pool_campaign):
 
 
 def test_a_restarted_campaign_reuses_finished_runs_only(pool_campaign):
-    from taichi_gcm.campaign import finished_result
+    from taichi_gcm.studies.campaign import finished_result
     out, table = pool_campaign
     runs = plan(CampaignSettings(**QUICK))
     dirs = [out / n for n in ("GCM-A1-uniaxial", "GCM-A1-triaxial-10MPa", "GCM-A1-brazilian")]
@@ -80,7 +80,7 @@ def test_a_restarted_campaign_reuses_finished_runs_only(pool_campaign):
 
 
 def test_a_run_still_hardening_at_the_strain_cap_is_left_out_of_the_fit():
-    from taichi_gcm.campaign import peak_reached
+    from taichi_gcm.studies.campaign import peak_reached
     settings = CampaignSettings(sets=("GCM-A1",), confinements_MPa=(10.0, 40.0))
     runs = plan(settings)
     cap = dict(load_settings=dict(max_strain=0.02))
@@ -101,8 +101,8 @@ def test_strain_caps_default_per_test_and_a_shorter_capped_run_is_redone(tmp_pat
     capped run whose cap was at least as large, and any run that ended post-peak."""
     import json
     from dataclasses import replace
-    from taichi_gcm.campaign import finished_result
-    from taichi_gcm.labrun import RunRequest
+    from taichi_gcm.studies.campaign import finished_result
+    from taichi_gcm.labtests.request import RunRequest
     from taichi_gcm.labtests.loading import LoadSettings
     assert LoadSettings().max_strain_for("triaxial") == 0.06
     assert LoadSettings().max_strain_for("uniaxial") == LoadSettings().max_strain_for("brazilian") == 0.02
@@ -123,7 +123,7 @@ def test_strain_caps_default_per_test_and_a_shorter_capped_run_is_redone(tmp_pat
 def test_secant_friction_angles_show_a_bent_envelope():
     """Straight envelope sigma_1 = 100 + 3 sigma_3: 30° in every interval (the fit's angle);
     a steeper segment at high confinement shows as a larger angle there, in the table too."""
-    from taichi_gcm.measure import mohr_coulomb, secant_friction_angles
+    from taichi_gcm.labtests.measure import mohr_coulomb, secant_friction_angles
     s3 = [0.0, 10.0, 5.0, 20.0]                                   # unsorted on purpose
     seg = secant_friction_angles(s3, [100.0 + 3.0 * c for c in s3])
     assert [x["sigma3_MPa"] for x in seg] == [(0.0, 5.0), (5.0, 10.0), (10.0, 20.0)]

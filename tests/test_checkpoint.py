@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from taichi_gcm import checkpoint as C
+from taichi_gcm.labtests import checkpoint as C
 from taichi_gcm.cli import main
 
 # a short uniaxial run on the tiny cylinder that cracks (4x the tests' usual rate)
@@ -196,12 +196,12 @@ def test_every_piece_of_run_state_is_checkpointed_or_derived(tiny):
     """A guard for later changes: new mutable state on the Solver, the State or the
     protocol driver must be added to the checkpoint (checkpoint.solver_arrays /
     restore_solver, Driver.SCALARS / ARRAYS) or listed here as derived."""
-    from taichi_gcm.materials import parameter_set
+    from taichi_gcm.engine.materials import parameter_set
     from taichi_gcm.labtests.driver import Driver
     from taichi_gcm.labtests.loading import LoadSettings
     from taichi_gcm.runio import HistoryWriter
-    from taichi_gcm.scenes.labtest import build_scene
-    from taichi_gcm.solver import Solver
+    from taichi_gcm.labtests.scene import build_scene
+    from taichi_gcm.engine.solver import Solver
     sc = build_scene("triaxial", tiny.x, tiny.r, tiny.edges, tiny.geometry, parameter_set("GCM-A1"))
     sv = Solver(sc.model, sync_every=50)
     sv.step(50)

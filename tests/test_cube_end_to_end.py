@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from taichi_gcm.materials import parameter_set
+from taichi_gcm.engine.materials import parameter_set
 from taichi_gcm.scenes.cube import run_cube_compression
 
 ROOT = Path(__file__).resolve().parents[1]

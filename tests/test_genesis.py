@@ -13,9 +13,9 @@ import pytest
 from scipy.spatial import Delaunay
 from scipy.spatial.distance import pdist, squareform
 
-from taichi_gcm import genesis
-from taichi_gcm.assembly import Assembly, vessel_of, vessel_volume
-from taichi_gcm.specimen import resolve_assembly_spec
+from taichi_gcm.genesis import pipeline as genesis
+from taichi_gcm.genesis.assembly import Assembly, vessel_of, vessel_volume
+from taichi_gcm.genesis.specimen import resolve_assembly_spec
 
 YADE_SPECIMEN = Path("/work/shared/peers/yade/specimen_7800.npz")
 MAX_OVERLAP = 1e-3        # deepest pair overlap allowed after relaxation, fraction of the mean radius

@@ -2,11 +2,11 @@
 import numpy as np
 import pytest
 
-from taichi_gcm.builder import ModelBuilder
+from taichi_gcm.engine.builder import ModelBuilder
 from taichi_gcm.errors import BlowUpError
-from taichi_gcm.materials import parameter_set
+from taichi_gcm.engine.materials import parameter_set
 from taichi_gcm.scenes.cube import lattice_cube
-from taichi_gcm.solver import Solver
+from taichi_gcm.engine.solver import Solver
 
 # strong enough that nothing cracks: a purely elastic cluster
 ELASTIC = parameter_set("GCM-A1").with_(sigma_t=1e15, tau=1e15, name="elastic")
@@ -117,9 +117,9 @@ def test_bond_frame_update_is_the_exact_rotation():
     small and large turns and twists (Taylor and trigonometric branches), and a stored
     axis that is not of unit length (renormalised exactly)."""
     import taichi as ti
-    from taichi_gcm import backend
-    from taichi_gcm import kernels as K, laws
-    from taichi_gcm.fields import nd_f2
+    from taichi_gcm.engine import backend
+    from taichi_gcm.engine import kernels as K, laws
+    from taichi_gcm.engine.fields import nd_f2
     backend.ensure_init()
 
     @ti.kernel

@@ -12,10 +12,10 @@ import time
 import numpy as np
 import pytest
 
-from taichi_gcm.materials import parameter_set
+from taichi_gcm.engine.materials import parameter_set
 from taichi_gcm.labtests.loading import LoadSettings
 from taichi_gcm.labtests.run import run_lab_test
-from taichi_gcm.scenes.labtest import build_scene
+from taichi_gcm.labtests.scene import build_scene
 
 A1 = parameter_set("GCM-A1")
 FAST = 1e-8          # m per step: 4x the paper's rate, enough for these tiny specimens
@@ -160,7 +160,7 @@ def test_rates_are_per_step_in_dynamic_mode_too(tiny, tmp_path, test):
     """In dynamic mode (real masses, dt ~1e-7 s) the loading rate and the servo limit are
     still metres per step: the platen travels rate x steps, and the membrane reaches its
     confinement (before the fix they were taken as m/s: the platen did not move)."""
-    from taichi_gcm.scenes.labtest import SceneSettings
+    from taichi_gcm.labtests.scene import SceneSettings
     sc = build_scene(test, tiny.x, tiny.r, tiny.edges, tiny.geometry, A1, SceneSettings(mode="dynamic"))
     assert sc.model.dt < 1e-5
     conf = 5e6 if test == "triaxial" else 0.0

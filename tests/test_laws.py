@@ -7,12 +7,12 @@ import numpy as np
 import pytest
 import taichi as ti
 
-from taichi_gcm import laws
-from taichi_gcm import schema as S
-from taichi_gcm.fields import vec3
-from taichi_gcm.layouts import parse_layout
-from taichi_gcm.materials import parameter_set
-from taichi_gcm.packing import contact_stiffness
+from taichi_gcm.engine import laws
+from taichi_gcm.engine import schema as S
+from taichi_gcm.engine.fields import vec3
+from taichi_gcm.engine.layouts import parse_layout
+from taichi_gcm.engine.materials import parameter_set
+from taichi_gcm.genesis.packing import contact_stiffness
 from taichi_gcm.scenes.pair import drive, make_pair
 
 A1, A2 = parameter_set("GCM-A1"), parameter_set("GCM-A2")

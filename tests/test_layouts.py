@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from taichi_gcm.errors import InputError
-from taichi_gcm.layouts import disc_moments, gcm5, parse_layout, pcm, rings
+from taichi_gcm.engine.layouts import disc_moments, gcm5, parse_layout, pcm, rings
 
 
 @pytest.mark.parametrize("name", ["pcm", "gcm5", "rings(1,3)", "rings(3,8)", "rings:6:12"])

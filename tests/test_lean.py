@@ -4,15 +4,15 @@ that does not grow while nothing breaks, and memory per bond point set by the la
 import numpy as np
 import pytest
 
-from taichi_gcm import schema as K
-from taichi_gcm.builder import ModelBuilder
-from taichi_gcm.materials import parameter_set
+from taichi_gcm.engine import schema as K
+from taichi_gcm.engine.builder import ModelBuilder
+from taichi_gcm.engine.materials import parameter_set
 from taichi_gcm.labtests.loading import LoadSettings
 from taichi_gcm.labtests.run import run_lab_test
 from taichi_gcm.scenes.cube import lattice_cube
-from taichi_gcm.scenes.labtest import build_scene
-from taichi_gcm.solver import Solver
-from taichi_gcm.stability import memory_layout
+from taichi_gcm.labtests.scene import build_scene
+from taichi_gcm.engine.solver import Solver
+from taichi_gcm.verification.suite import memory_layout
 
 A1 = parameter_set("GCM-A1")
 ELASTIC = A1.with_(sigma_t=1e15, tau=1e15)

@@ -3,10 +3,10 @@ converging to the static solution, even with stiffness ratios of 1e6 between bon
 import numpy as np
 import pytest
 
-from taichi_gcm.builder import ModelBuilder
-from taichi_gcm.materials import parameter_set
+from taichi_gcm.engine.builder import ModelBuilder
+from taichi_gcm.engine.materials import parameter_set
 from taichi_gcm.scenes.cube import compression_cube
-from taichi_gcm.solver import Solver
+from taichi_gcm.engine.solver import Solver
 
 ELASTIC = parameter_set("GCM-A1").with_(sigma_t=1e15, tau=1e15, name="elastic")
 R = 1e-3

@@ -61,7 +61,7 @@ def test_every_code_folder_is_a_listed_package():
 
 
 def test_the_wheel_carries_the_specimens_parameter_sets_and_study(wheel):
-    from taichi_gcm.specimen import NAMED_SPECIMENS, PARAMETER_FILE
+    from taichi_gcm.genesis.specimen import NAMED_SPECIMENS, PARAMETER_FILE
 
     names = set(wheel.namelist())
     for file in list(NAMED_SPECIMENS.values()) + [PARAMETER_FILE.name]:
@@ -98,7 +98,7 @@ def test_version_from_the_command_and_python_m(tmp_path, capsys):
 
 
 def test_data_is_found_by_package_name_not_by_source_path():
-    from taichi_gcm.specimen import SPECIMEN_DIR
+    from taichi_gcm.genesis.specimen import SPECIMEN_DIR
     from taichi_gcm.studies.bounds import STUDY_FILE
 
     assert SPECIMEN_DIR.samefile(ROOT / "specimens")

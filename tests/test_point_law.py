@@ -3,10 +3,10 @@ import numpy as np
 import pytest
 import taichi as ti
 
-from taichi_gcm import laws
-from taichi_gcm import schema as K
-from taichi_gcm.fields import vec2
-from taichi_gcm.materials import parameter_set
+from taichi_gcm.engine import laws
+from taichi_gcm.engine import schema as K
+from taichi_gcm.engine.fields import vec2
+from taichi_gcm.engine.materials import parameter_set
 from taichi_gcm.scenes.pair import drive, make_pair
 
 

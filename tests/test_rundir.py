@@ -176,8 +176,8 @@ def _try_lock(path):
 
 def test_a_campaign_keeps_a_finished_run_of_other_settings_unless_overwrite(tmp_path, assembly_cache,
                                                                            monkeypatch):
-    from taichi_gcm import campaign
-    from taichi_gcm.campaign import CampaignSettings, plan, run_campaign, run_dir_name
+    from taichi_gcm.studies import campaign
+    from taichi_gcm.studies.campaign import CampaignSettings, plan, run_campaign, run_dir_name
     from taichi_gcm.errors import InputError
     monkeypatch.setattr(campaign, "_execute_all", lambda *a: pytest.fail("a run started"))   # refused before
     settings = CampaignSettings(sets=("GCM-A1",), confinements_MPa=(10.0,), assembly="tiny", disc="tiny-disc",
@@ -193,7 +193,7 @@ def test_a_campaign_keeps_a_finished_run_of_other_settings_unless_overwrite(tmp_
 
 @pytest.mark.parametrize("command", ["table2", "study"])
 def test_a_campaign_into_a_single_runs_directory_is_refused(resumable, command, capsys, monkeypatch):
-    from taichi_gcm import campaign, study
+    from taichi_gcm.studies import campaign, study
     started = lambda *a, **k: pytest.fail("the campaign started")                # refused before
     monkeypatch.setattr(campaign, "load_assembly", started)
     monkeypatch.setattr(study, "_measure", started)

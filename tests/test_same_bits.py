@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from taichi_gcm import checkpoint as C
+from taichi_gcm.labtests import checkpoint as C
 from taichi_gcm.cli import main
 
 FAST = ["--allow-fast-rate", "--no-render", "--no-progress", "--record-every", "100"]

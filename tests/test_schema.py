@@ -7,14 +7,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from taichi_gcm import backend, schema as S
-from taichi_gcm.builder import ModelBuilder
+from taichi_gcm.engine import backend, schema as S
+from taichi_gcm.engine.builder import ModelBuilder
 from taichi_gcm.errors import InputError
-from taichi_gcm.materials import parameter_set
-from taichi_gcm.memory import declared_layout, memory_layout
-from taichi_gcm.model import is_field, vector_width
+from taichi_gcm.engine.materials import parameter_set
+from taichi_gcm.engine.memory import declared_layout, memory_layout
+from taichi_gcm.engine.model import is_field, vector_width
 from taichi_gcm.scenes.cube import lattice_cube
-from taichi_gcm.solver import Solver
+from taichi_gcm.engine.solver import Solver
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -59,7 +59,7 @@ def test_every_array_is_allocated_as_declared(extras):
 
 def test_docs_table_is_the_schema():
     text = (ROOT / "docs" / "engine.md").read_text()
-    assert S.markdown_table() in text, "regenerate: python -c 'import taichi_gcm.schema as s; print(s.markdown_table())'"
+    assert S.markdown_table() in text, "regenerate: python -c 'import taichi_gcm.engine.schema as s; print(s.markdown_table())'"
 
 
 def test_memory_report_is_the_declaration():
@@ -69,12 +69,15 @@ def test_memory_report_is_the_declaration():
 
 
 def test_data_modules_do_not_import_the_kernels():
-    for name in ("schema", "model", "builder", "features", "fields", "laws", "checkpoint", "memory"):
-        tree = ast.parse((ROOT / "taichi_gcm" / f"{name}.py").read_text())
-        imported = {alias.name for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)
+    import importlib
+    for name in ("engine.schema", "engine.model", "engine.builder", "engine.features", "engine.fields",
+                 "engine.laws", "labtests.checkpoint", "engine.memory"):
+        tree = ast.parse(Path(importlib.import_module(f"taichi_gcm.{name}").__file__).read_text())
+        imported = {alias.name for node in ast.walk(tree) if isinstance(node, (ast.Import, ast.ImportFrom))
                     for alias in node.names} | {node.module or "" for node in ast.walk(tree)
                                                  if isinstance(node, ast.ImportFrom)}
-        assert "kernels" not in imported and "contacts" not in imported, name
+        leaves = {m.rsplit(".", 1)[-1] for m in imported}
+        assert "kernels" not in leaves and "contacts" not in leaves, name
 
 
 def test_f32_is_refused_with_the_reason():

@@ -6,10 +6,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from taichi_gcm.assembly import FORMAT, Assembly, vessel_of, vessel_volume
+from taichi_gcm.genesis.assembly import FORMAT, Assembly, vessel_of, vessel_volume
 from taichi_gcm.errors import InputError
-from taichi_gcm.materials import PARAMETER_SETS
-from taichi_gcm.specimen import (NAMED_SPECIMENS, PARAMETER_FILE, SPECIMEN_DIR, SpecimenSpec,
+from taichi_gcm.engine.materials import PARAMETER_SETS
+from taichi_gcm.genesis.specimen import (NAMED_SPECIMENS, PARAMETER_FILE, SPECIMEN_DIR, SpecimenSpec,
                                  load_parameter_sets, load_specimen, resolve_assembly_spec)
 
 YADE_SPECIMEN = Path("/work/shared/peers/yade/specimen_7800.npz")

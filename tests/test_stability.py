@@ -1,4 +1,4 @@
-"""The stability suite's small cases (taichi_gcm.stability), each in quasi-static and
+"""The stability suite's small cases (taichi_gcm.verification.suite), each in quasi-static and
 dynamic mode: stable and correct against a closed form or invariant, or stopped at once
 with a clear error. The dynamic time-step test (0.98 and 1.02 of the exact critical
 step of a pair) is the ``critical_step`` case; tests/test_invariants.py covers the
@@ -6,10 +6,10 @@ automatic step on a free cluster, undamped energy and 3x the critical step."""
 import numpy as np
 import pytest
 
-from taichi_gcm import stability as S
-from taichi_gcm.builder import ModelBuilder
+from taichi_gcm.verification import suite as S
+from taichi_gcm.engine.builder import ModelBuilder
 from taichi_gcm.errors import InputError
-from taichi_gcm.model import DYNAMIC, QUASI_STATIC
+from taichi_gcm.engine.model import DYNAMIC, QUASI_STATIC
 
 
 def assert_rows(rows):

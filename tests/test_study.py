@@ -3,7 +3,7 @@ import json
 
 import pytest
 
-from taichi_gcm.study import StudySettings, plan, recommend, run_study
+from taichi_gcm.studies.study import StudySettings, plan, recommend, run_study
 
 
 def test_plan_has_reference_first_and_unsupported_f32():
@@ -18,7 +18,7 @@ def test_recommend_picks_the_fastest_within_tolerance():
             ((10, 0.001, 0.001), (5, 0.01, 0.015), (2, 0.01, 0.05))]
     assert recommend(rows)["setting"] == {"rate": 5}
     assert recommend(rows, tolerance=0.005)["setting"] == {"rate": 10}
-    from taichi_gcm.study import recommend_rate
+    from taichi_gcm.studies.study import recommend_rate
     for r in rows:
         r["error_vs_slowest_rate"] = r["error_vs_reference"]
     assert recommend_rate(rows)["setting"] == {"rate": 5} and recommend_rate(rows, 1e-4) is None

@@ -2,9 +2,9 @@
 import numpy as np
 import pytest
 
-from taichi_gcm.builder import ModelBuilder
-from taichi_gcm.materials import parameter_set
-from taichi_gcm.solver import Solver
+from taichi_gcm.engine.builder import ModelBuilder
+from taichi_gcm.engine.materials import parameter_set
+from taichi_gcm.engine.solver import Solver
 
 A1 = parameter_set("GCM-A1")
 R = 1e-3

@@ -10,12 +10,12 @@ import tempfile
 import time
 from pathlib import Path
 
-from taichi_gcm import backend
-from taichi_gcm.checkpoint import Checkpointer, read
-from taichi_gcm.labrun import RunRequest, load_assembly, run_request
-from taichi_gcm.materials import parameter_set
-from taichi_gcm.scenes.labtest import build_scene
-from taichi_gcm.solver import Solver
+from taichi_gcm.engine import backend
+from taichi_gcm.labtests.checkpoint import Checkpointer, read
+from taichi_gcm.labtests.request import RunRequest, load_assembly, run_request
+from taichi_gcm.engine.materials import parameter_set
+from taichi_gcm.labtests.scene import build_scene
+from taichi_gcm.engine.solver import Solver
 
 
 def file_costs(name, test, tmp):

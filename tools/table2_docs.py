@@ -18,8 +18,8 @@ import argparse
 import json
 from pathlib import Path
 
-from taichi_gcm.campaign import CampaignSettings, format_markdown, summarise
-from taichi_gcm.labrun import RunRequest
+from taichi_gcm.studies.campaign import CampaignSettings, format_markdown, summarise
+from taichi_gcm.labtests.request import RunRequest
 from taichi_gcm.runio import write_json
 
 

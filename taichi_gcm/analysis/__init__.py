@@ -11,14 +11,14 @@ renderer draws from it. See ``docs/failure.md``.
   ``cluster_events``, ``event_catalogue``, ``b_value``, ``fit_size_distribution``, ``fit_plane``,
   ``detect_planes``, ``macro_fractures``; ``load_run`` reads a run directory.
 """
-from .bonds import bond_accounting, bond_centres, regions
-from .events import b_value, b_value_of_sizes, cluster_events, event_catalogue, event_table, fit_size_distribution
-from .orientation import angle_histogram, crack_density_tensor, fabric_tensor, orientation_statistics, principal
-from .planes import detect_planes, fit_plane, macro_fractures, plane_angles
-from .report import DEFAULTS, analyse_run, compact, crack_analytics, fully_cracked_centres
-from .runfiles import load_run, read_cracks, read_history
-from .shape import LOAD_AXIS, Shape, shape_of
-from .thresholds import crack_damage, crack_initiation, energy_budget, stress_thresholds
+from taichi_gcm.analysis.bonds import bond_accounting, bond_centres, regions
+from taichi_gcm.analysis.events import b_value, b_value_of_sizes, cluster_events, event_catalogue, event_table, fit_size_distribution
+from taichi_gcm.analysis.orientation import angle_histogram, crack_density_tensor, fabric_tensor, orientation_statistics, principal
+from taichi_gcm.analysis.planes import detect_planes, fit_plane, macro_fractures, plane_angles
+from taichi_gcm.analysis.report import DEFAULTS, analyse_run, compact, crack_analytics, fully_cracked_centres
+from taichi_gcm.analysis.runfiles import load_run, read_cracks, read_history
+from taichi_gcm.analysis.shape import LOAD_AXIS, Shape, shape_of
+from taichi_gcm.analysis.thresholds import crack_damage, crack_initiation, energy_budget, stress_thresholds
 
 __all__ = [
     "DEFAULTS", "LOAD_AXIS", "Shape", "analyse_run", "angle_histogram", "b_value", "b_value_of_sizes",

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .shape import Shape
+from taichi_gcm.analysis.shape import Shape
 
 
 def bond_centres(x: np.ndarray, r: np.ndarray, bonds: np.ndarray) -> np.ndarray:

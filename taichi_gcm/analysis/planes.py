@@ -16,8 +16,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .events import link_components
-from .shape import Shape
+from taichi_gcm.analysis.events import link_components
+from taichi_gcm.analysis.shape import Shape
 
 
 def fit_plane(points: np.ndarray) -> dict:

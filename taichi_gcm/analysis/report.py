@@ -11,13 +11,13 @@ import numpy as np
 
 from taichi_gcm.labtests import lab_test
 
-from . import bonds as B
-from .events import event_catalogue, fit_size_distribution
-from .orientation import orientation_statistics
-from .planes import macro_fractures
-from .runfiles import load_run
-from .shape import LOAD_AXIS, Shape, shape_of
-from .thresholds import energy_budget, stress_thresholds
+from taichi_gcm.analysis import bonds as B
+from taichi_gcm.analysis.events import event_catalogue, fit_size_distribution
+from taichi_gcm.analysis.orientation import orientation_statistics
+from taichi_gcm.analysis.planes import macro_fractures
+from taichi_gcm.analysis.runfiles import load_run
+from taichi_gcm.analysis.shape import LOAD_AXIS, Shape, shape_of
+from taichi_gcm.analysis.thresholds import energy_budget, stress_thresholds
 
 CRACK_FIELDS = ("bond", "point", "mode", "step", "position", "normal", "rb")
 DEFAULTS = dict(ci_fraction=0.01, event_radii=2.0, event_steps=10, plane_link_radii=2.0,

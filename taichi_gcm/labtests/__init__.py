@@ -10,11 +10,11 @@ Importing this package loads NumPy only (the renderer reads it too).
 """
 from __future__ import annotations
 
-from ..errors import InputError
-from .base import LabTest
-from .brazilian import BRAZILIAN
-from .triaxial import TRIAXIAL
-from .uniaxial import UNIAXIAL
+from taichi_gcm.errors import InputError
+from taichi_gcm.labtests.base import LabTest
+from taichi_gcm.labtests.brazilian import BRAZILIAN
+from taichi_gcm.labtests.triaxial import TRIAXIAL
+from taichi_gcm.labtests.uniaxial import UNIAXIAL
 
 LAB_TESTS: dict[str, LabTest] = {t.name: t for t in (UNIAXIAL, TRIAXIAL, BRAZILIAN)}
 

@@ -7,7 +7,7 @@ from typing import Callable, Mapping
 
 import numpy as np
 
-from ..measure import elastic_constants
+from taichi_gcm.labtests.measure import elastic_constants
 
 
 @dataclass(frozen=True)

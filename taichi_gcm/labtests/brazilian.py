@@ -7,8 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..measure import brazilian_strength
-from .base import LabTest
+from taichi_gcm.labtests.measure import brazilian_strength
+from taichi_gcm.labtests.base import LabTest
 
 
 @dataclass(frozen=True)

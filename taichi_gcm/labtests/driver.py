@@ -14,8 +14,8 @@ import time
 
 import numpy as np
 
-from ..errors import GcmError, Interrupted
-from ..measure import radial_strain
+from taichi_gcm.errors import GcmError, Interrupted
+from taichi_gcm.labtests.measure import radial_strain
 
 
 class Driver:

@@ -8,8 +8,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..errors import InputError
-from . import LAB_TESTS, lab_test
+from taichi_gcm.errors import InputError
+from taichi_gcm.labtests import LAB_TESTS, lab_test
 
 
 @dataclass(frozen=True)

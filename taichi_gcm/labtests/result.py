@@ -12,7 +12,7 @@ from dataclasses import asdict
 
 import numpy as np
 
-from ..backend import current_settings
+from taichi_gcm.engine.backend import current_settings
 
 
 def assemble_result(scene, load, solver, history, wall_s: float, status: str, label: dict) -> dict:
@@ -58,7 +58,7 @@ def isotropic_summary(driver) -> dict:
 def crack_analysis(scene, cracks: dict, history: dict, x_initial: np.ndarray) -> dict:
     """The crack analytics of the run (``analysis.crack_analytics``, compact): bonds cracked
     by region, sigma_ci / sigma_cd, fabric, events and b-value, macro-fracture planes."""
-    from ..analysis import bond_centres, crack_analytics
+    from taichi_gcm.analysis import bond_centres, crack_analytics
     m = scene.model
     r = m.host["r"]
     centres = bond_centres(x_initial, r, m.host["bonds"]) if m.n_bonds else np.zeros((0, 3))

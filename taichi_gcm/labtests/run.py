@@ -14,18 +14,18 @@ import signal
 import time
 from pathlib import Path
 
-from .. import schema as S
-from ..checkpoint import CKPT_DIR, clear, restore_solver
-from ..errors import InputError, Interrupted
-from ..progress import Progress
-from ..provenance import call_repr, collect, command, runtime
-from ..rundir import locked
-from ..runio import (HistoryWriter, SnapshotWriter, clear_snapshots, crack_log, write_cracks, write_json,
+from taichi_gcm.engine import schema as S
+from taichi_gcm.labtests.checkpoint import CKPT_DIR, clear, restore_solver
+from taichi_gcm.errors import InputError, Interrupted
+from taichi_gcm.progress import Progress
+from taichi_gcm.provenance import call_repr, collect, command, runtime
+from taichi_gcm.rundir import locked
+from taichi_gcm.runio import (HistoryWriter, SnapshotWriter, clear_snapshots, crack_log, write_cracks, write_json,
                      write_particles)
-from ..solver import Solver
-from .driver import Driver
-from .loading import LoadSettings
-from .result import assemble_result, crack_analysis, isotropic_summary
+from taichi_gcm.engine.solver import Solver
+from taichi_gcm.labtests.driver import Driver
+from taichi_gcm.labtests.loading import LoadSettings
+from taichi_gcm.labtests.result import assemble_result, crack_analysis, isotropic_summary
 
 
 def run_lab_test(scene: LabScene, load: LoadSettings = LoadSettings(), out_dir=None, **options) -> dict:
@@ -43,7 +43,7 @@ def _run_lab_test(scene: LabScene, load: LoadSettings = LoadSettings(), out_dir=
                   extra: dict | None = None) -> dict:
     """Run the scene's protocol; write the run directory if ``out_dir``; return result.
 
-    ``checkpointer`` (taichi_gcm.checkpoint.Checkpointer) writes the whole state every
+    ``checkpointer`` (taichi_gcm.labtests.checkpoint.Checkpointer) writes the whole state every
     ``checkpointer.every`` steps (and when interrupted); ``resume`` (a Checkpoint of this
     scene) continues from it, bit for bit as if the run had never stopped.
     ``progress``: a bar or plain lines on stderr (taichi_gcm.progress); ``out_dir/run.log``
@@ -125,7 +125,7 @@ def _run_lab_test(scene: LabScene, load: LoadSettings = LoadSettings(), out_dir=
     if status != "interrupted" and history.rows:
         # from the files when there are files, so that analyse_run(out) gives the same numbers
         if out is not None:
-            from ..analysis import read_cracks, read_history
+            from taichi_gcm.analysis import read_cracks, read_history
             log, columns = read_cracks(out / "cracks.csv"), read_history(out / "history.csv")
         else:
             log, columns = crack_log(cracks, bond_radius), history.columns()

@@ -8,19 +8,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..assembly import lattice_cube  # noqa: F401  (the cube's lattice, re-exported)
-from ..builder import ModelBuilder
-from ..materials import Material
-from ..model import QUASI_STATIC
+from taichi_gcm.genesis.assembly import lattice_cube  # noqa: F401  (the cube's lattice, re-exported)
+from taichi_gcm.engine.builder import ModelBuilder
+from taichi_gcm.engine.materials import Material
+from taichi_gcm.engine.model import QUASI_STATIC
 
 
 def check_cube(n_side, layout: str = "gcm5", out_dir=None) -> None:
     """The cube command's inputs before any work: 2 <= n_side, n_side^3 at most the
     specimens' particle limit and within memory, a known layout, a writable --out."""
-    from ..errors import InputError
-    from ..layouts import parse_layout
-    from ..memory import BONDS_PER_PARTICLE_BOUND, check_scene_memory
-    from ..specimen import MAX_PARTICLES
+    from taichi_gcm.errors import InputError
+    from taichi_gcm.engine.layouts import parse_layout
+    from taichi_gcm.engine.memory import BONDS_PER_PARTICLE_BOUND, check_scene_memory
+    from taichi_gcm.genesis.specimen import MAX_PARTICLES
     if isinstance(n_side, bool) or not isinstance(n_side, int) or n_side < 2:
         raise InputError(f"--n-side must be a whole number >= 2 (a bottom and a top layer), got {n_side!r}")
     if n_side ** 3 > MAX_PARTICLES:
@@ -32,7 +32,7 @@ def check_cube(n_side, layout: str = "gcm5", out_dir=None) -> None:
     n = n_side ** 3
     check_scene_memory(f"--n-side {n_side}", n, BONDS_PER_PARTICLE_BOUND * n, points, bonds_estimated=True)
     if out_dir is not None:
-        from ..outpaths import out_problem
+        from taichi_gcm.outpaths import out_problem
         why = out_problem(out_dir, "dir")
         if why is not None:
             raise InputError(f"--out {out_dir}: {why}")
@@ -61,8 +61,8 @@ def run_cube_compression(material: Material, n_side: int = 6, steps: int = 2000,
     """Compress a bonded cube between its boundary layers; returns the stress-strain
     history and the apparent modulus (a least-squares slope), and writes history.csv and
     result.json to ``out_dir`` if given."""
-    from ..runio import write_json
-    from ..solver import Solver
+    from taichi_gcm.runio import write_json
+    from taichi_gcm.engine.solver import Solver
     model, bottom, top, height = compression_cube(material, n_side=n_side, rate=rate, layout=layout)
     sv = Solver(model, sync_every=record_every)
     area = (n_side * 2 * model.host["r"][0]) ** 2

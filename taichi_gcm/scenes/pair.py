@@ -8,10 +8,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..builder import ModelBuilder
-from ..materials import Material
-from ..model import QUASI_STATIC
-from ..solver import Solver
+from taichi_gcm.engine.builder import ModelBuilder
+from taichi_gcm.engine.materials import Material
+from taichi_gcm.engine.model import QUASI_STATIC
+from taichi_gcm.engine.solver import Solver
 
 
 def make_pair(material: Material, layout="gcm5", radius_a=1e-3, radius_b=1e-3, d0=None,

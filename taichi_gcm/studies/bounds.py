@@ -10,8 +10,8 @@ import json
 import math
 from pathlib import Path
 
-from ..labtests import lab_test
-from ..resources import package_dir
+from taichi_gcm.labtests import lab_test
+from taichi_gcm.resources import package_dir
 
 STUDY_FILE = package_dir("taichi_gcm.data") / "study.json"
 COARSE_STUDY_FILE = STUDY_FILE.with_name("study-coarse.json")

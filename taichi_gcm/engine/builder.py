@@ -10,14 +10,14 @@ import math
 
 import numpy as np
 
-from . import schema as K
-from .backend import ensure_init
-from .errors import InputError
-from .features import Features
-from .laws import bond_law_for
-from .layouts import parse_layout
-from .materials import Material
-from .model import DYNAMIC, QUASI_STATIC, Model, allocate
+from taichi_gcm.engine import schema as K
+from taichi_gcm.engine.backend import ensure_init
+from taichi_gcm.errors import InputError
+from taichi_gcm.engine.features import Features
+from taichi_gcm.engine.laws import bond_law_for
+from taichi_gcm.engine.layouts import parse_layout
+from taichi_gcm.engine.materials import Material
+from taichi_gcm.engine.model import DYNAMIC, QUASI_STATIC, Model, allocate
 
 
 def _finite(name, array):

@@ -16,13 +16,13 @@ from dataclasses import asdict, dataclass, replace
 from multiprocessing import get_context
 from pathlib import Path
 
-from .errors import GcmError, InputError
-from .labtests import BRAZILIAN, TRIAXIAL, UNIAXIAL, lab_test
-from .labrun import RunRequest, default_assembly, load_assembly, resolve_material
-from .measure import mohr_coulomb, secant_friction_angles
-from .provenance import call_repr, command
-from .rundir import check_campaign_dir, locked, stale_results
-from .runio import atomic_write, write_json
+from taichi_gcm.errors import GcmError, InputError
+from taichi_gcm.labtests import BRAZILIAN, TRIAXIAL, UNIAXIAL, lab_test
+from taichi_gcm.labtests.request import RunRequest, default_assembly, load_assembly, resolve_material
+from taichi_gcm.labtests.measure import mohr_coulomb, secant_friction_angles
+from taichi_gcm.provenance import call_repr, command
+from taichi_gcm.rundir import check_campaign_dir, locked, stale_results
+from taichi_gcm.runio import atomic_write, write_json
 
 # the paper's Table 2 and the rock (SPEC §6)
 PAPER_TABLE2 = {
@@ -75,8 +75,8 @@ def check_campaign(settings: CampaignSettings, workers: int = 1, scheduler: str 
     (at least one, each once), the confinements, the worker count (at most 4 x the usable
     cores, as --threads), each run's request (labrun.check_request) and, with
     ``scheduler``, that a scheduler answers there. Returns the plan; InputError otherwise."""
-    from .backend import check_threads
-    from .labrun import check_request
+    from taichi_gcm.engine.backend import check_threads
+    from taichi_gcm.labtests.request import check_request
     if not settings.sets:
         raise InputError("--sets names no parameter set; give e.g. --sets GCM-A1,GCM-B1")
     twice = sorted({s for s in settings.sets if settings.sets.count(s) > 1})
@@ -128,8 +128,8 @@ def run_dir_name(req: RunRequest) -> str:
 def _worker(req: RunRequest, out_dir: str, threads: int, command=None) -> dict:
     """One run in a worker process (initialises Taichi there); its directory was checked
     by the campaign (``_execute``)."""
-    from .backend import init
-    from .labrun import run_request
+    from taichi_gcm.engine.backend import init
+    from taichi_gcm.labtests.request import run_request
     init("cpu", threads=threads)
     return run_request(req, out_dir, overwrite=True, command=command)
 
@@ -167,7 +167,7 @@ def finished_result(req: RunRequest, run_dir) -> dict | None:
     of this very request (same test, set, assembly, confinement, layout, rate, damping;
     a run the strain cap stopped counts only if its cap was at least the request's);
     None otherwise, so a restarted campaign redoes only what is missing."""
-    from .labtests.loading import LoadSettings
+    from taichi_gcm.labtests.loading import LoadSettings
     load = LoadSettings(rate=req.rate, max_strain=req.max_strain)
     path = Path(run_dir) / "result.json"
     try:
@@ -195,7 +195,7 @@ def _execute(runs, out, workers, scheduler, threads, log, overwrite=False):
         log(f"reused {run_dir_name(runs[i])}: a finished run of the same request is in {dirs[i]}")
     todo = [i for i in range(len(runs)) if i not in done]
     stale_results([dirs[i] for i in todo], overwrite)           # before any run starts
-    cmd = command(call_repr("taichi_gcm.campaign.run_campaign", str(out)))
+    cmd = command(call_repr("taichi_gcm.studies.campaign.run_campaign", str(out)))
     fresh = _execute_all([runs[i] for i in todo], [dirs[i] for i in todo], workers, scheduler, threads, log, cmd)
     done.update(zip(todo, fresh))
     return [done[i] for i in range(len(runs))]
@@ -220,7 +220,7 @@ def _execute_all(runs, dirs, workers, scheduler, threads, log, cmd=None):
                 results.append(f.result())
                 log(f"done {run_dir_name(r)}: peak {results[-1].get('peak_MPa', float('nan')):.1f} MPa")
     else:
-        from .labrun import run_request
+        from taichi_gcm.labtests.request import run_request
         results = []
         for r, d in zip(runs, dirs):
             results.append(run_request(r, d, overwrite=True, command=cmd))

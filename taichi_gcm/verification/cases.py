@@ -28,14 +28,14 @@ a step cap, so nothing can hang. The checks:
 
 Each ``case_*(mode, size)`` returns result rows; ``CASES`` names them. The cases live by
 concept in ``stability_statics``, ``stability_loading`` and ``stability_dynamics`` (shared
-pieces in ``stability_common``); the suite that runs and reports them is ``taichi_gcm.stability``.
+pieces in ``stability_common``); the suite that runs and reports them is ``taichi_gcm.verification.suite``.
 """
 from __future__ import annotations
 
-from .stability_common import ELASTIC, MODES, R, _row, pair_critical_dt, pair_stiffness  # noqa: F401 (re-exported)
-from .stability_dynamics import case_critical_step, case_fragments, case_unbonded, case_zero_damping
-from .stability_loading import case_confinement, case_fast_rate
-from .stability_statics import case_long_edges, case_moduli, case_near_coincident, case_radius_ratio
+from taichi_gcm.verification.common import ELASTIC, MODES, R, _row, pair_critical_dt, pair_stiffness  # noqa: F401 (re-exported)
+from taichi_gcm.verification.dynamics import case_critical_step, case_fragments, case_unbonded, case_zero_damping
+from taichi_gcm.verification.loading import case_confinement, case_fast_rate
+from taichi_gcm.verification.statics import case_long_edges, case_moduli, case_near_coincident, case_radius_ratio
 
 CASES = {"moduli": case_moduli, "radius_ratio": case_radius_ratio, "near_coincident": case_near_coincident,
          "long_edges": case_long_edges, "confinement": case_confinement, "zero_damping": case_zero_damping,

@@ -16,9 +16,9 @@ Shear history is carried across rebuilds by looking each new pair up in the old 
 """
 import taichi as ti
 
-from .fields import STORAGES, f64, nd_f, nd_f2, nd_i, nd_i2, nd_v3_2, vec3
-from .laws import rotate_vector, unbonded_force, unbonded_stiffness
-from .schema import (CC_E, CC_ETA, CC_MU, CC_SKIN, CV_F, CV_FS, CV_K, CV_MI, CV_MJ, CV_N, FL_CONTACT_OVERFLOW,
+from taichi_gcm.engine.fields import STORAGES, f64, nd_f, nd_f2, nd_i, nd_i2, nd_v3_2, vec3
+from taichi_gcm.engine.laws import rotate_vector, unbonded_force, unbonded_stiffness
+from taichi_gcm.engine.schema import (CC_E, CC_ETA, CC_MU, CC_SKIN, CV_F, CV_FS, CV_K, CV_MI, CV_MJ, CV_N, FL_CONTACT_OVERFLOW,
                      FL_FROZEN, FL_N_CONTACTS, P_V, P_W, P_X, P_XREF, PC_R, W_X, W_XREF, WC_HALF1, WC_HALF2,
                      WG_E1, WG_E2, WG_N)
 

@@ -17,7 +17,7 @@ import os
 
 import taichi as ti
 
-from .errors import InputError
+from taichi_gcm.errors import InputError
 
 _ARCHS = {"cpu": "cpu", "x64": "cpu", "cuda": "cuda", "gpu": "gpu", "vulkan": "vulkan"}
 _state = {"arch": None, "fp": None, "generation": 0}

@@ -5,7 +5,7 @@ the Model with the walls the test needs: two platens (all tests) and, for a test
 record asks for one (``LabTest.membrane``: the triaxial test), the servo-controlled membrane
 of planar panels. It holds no physics and never switches on a test's name.
 
-Geometry (see ``taichi_gcm.assembly``): cylinders have axis z from z = 0 to H; the
+Geometry (see ``taichi_gcm.genesis.assembly``): cylinders have axis z from z = 0 to H; the
 Brazilian disc has axis y and is loaded along z between platens.
 """
 from __future__ import annotations
@@ -14,11 +14,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..builder import ModelBuilder
-from ..errors import InputError
-from ..labtests import LAB_TESTS, LabTest, lab_test
-from ..materials import Material
-from ..model import QUASI_STATIC, Model
+from taichi_gcm.engine.builder import ModelBuilder
+from taichi_gcm.errors import InputError
+from taichi_gcm.labtests import LAB_TESTS, LabTest, lab_test
+from taichi_gcm.engine.materials import Material
+from taichi_gcm.engine.model import QUASI_STATIC, Model
 
 TESTS = tuple(LAB_TESTS)
 PLATEN_FACTOR = 1.0          # wall contact stiffness factor of E_c pi R (SPEC §5)

@@ -14,11 +14,11 @@ import dataclasses
 
 import taichi as ti
 
-from . import kernels as K
-from . import schema as S
-from .errors import BlowUpError
-from .fields import STORAGES
-from .model import Model, State, is_field, to_fields, to_nd, vector_width
+from taichi_gcm.engine import kernels as K
+from taichi_gcm.engine import schema as S
+from taichi_gcm.errors import BlowUpError
+from taichi_gcm.engine.fields import STORAGES
+from taichi_gcm.engine.model import Model, State, is_field, to_fields, to_nd, vector_width
 
 CRACK_DTYPE = np.dtype([("bond", np.int32), ("point", np.int32), ("mode", np.int32), ("step", np.int32),
                         ("x", np.float64, 3), ("n", np.float64, 3), ("approx", np.bool_)])
@@ -49,14 +49,14 @@ class Solver:
         # one thread per wall would sum a platen's ~N/16 candidates alone; on the CPU the
         # serial per-wall sum is cheaper than another parallel loop's dispatch
         if parallel_walls is None:
-            from .backend import current_arch
+            from taichi_gcm.engine.backend import current_arch
             parallel_walls = current_arch() not in (None, "cpu")
         self.parallel_walls = bool(parallel_walls)
         # where the hot arrays live (fields.py, "Storage"): "ndarray" or "fields"
         if storage is None:
             storage = "fields" if work >= FIELDS_FROM else "ndarray"
         if storage not in STORAGES:
-            from .errors import InputError
+            from taichi_gcm.errors import InputError
             raise InputError(f"Solver: unknown storage {storage!r}; use one of {', '.join(STORAGES)}")
         self.storage = storage
         # order of the fields' elements (model.to_fields): particle/bond index innermost (SoA),
@@ -64,7 +64,7 @@ class Solver:
         if field_layout is None:
             field_layout = "soa"
         if field_layout not in ("aos", "soa"):
-            from .errors import InputError
+            from taichi_gcm.errors import InputError
             raise InputError(f"Solver: unknown field_layout {field_layout!r}; use aos or soa")
         self.field_layout = field_layout
         self.features = dataclasses.replace(model.features, serial=self.serial, parallel_walls=self.parallel_walls)
@@ -140,7 +140,7 @@ class Solver:
             st.nd["flags"].from_numpy(flags)
             self.rebuilds += 1
             return 0
-        from .contacts import BUILD_CONTACTS
+        from taichi_gcm.engine.contacts import BUILD_CONTACTS
         build_contacts = BUILD_CONTACTS[self.storage]
         mn, _ = self._storage()
         N = m.n_particles
@@ -181,7 +181,7 @@ class Solver:
         return total
 
     def _rebuild_wall_lists(self) -> None:
-        from .contacts import BUILD_WALL_LISTS
+        from taichi_gcm.engine.contacts import BUILD_WALL_LISTS
         build_wall_lists = BUILD_WALL_LISTS[self.storage]
         mn, _ = self._storage()
         m, st = self.model, self.state

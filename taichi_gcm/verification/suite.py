@@ -1,8 +1,8 @@
-"""Stability suite: runs the stiff and extreme cases of ``taichi_gcm.stability_cases`` in
+"""Stability suite: runs the stiff and extreme cases of ``taichi_gcm.verification.cases`` in
 quasi-static and dynamic mode and reports them (``taichi-gcm stability``).
 
 ``run_suite`` runs a selection and writes ``stability.json`` / ``stability.md``;
-``memory_layout`` (``taichi_gcm.memory``) measures bytes per particle, bond and bond point.
+``memory_layout`` (``taichi_gcm.engine.memory``) measures bytes per particle, bond and bond point.
 """
 from __future__ import annotations
 
@@ -11,9 +11,9 @@ import platform
 import time
 from pathlib import Path
 
-from .errors import GcmError, InputError
-from .memory import memory_layout
-from .stability_cases import (CASES, ELASTIC, MODES, R, _row, case_critical_step,  # noqa: F401 (re-exported)
+from taichi_gcm.errors import GcmError, InputError
+from taichi_gcm.engine.memory import memory_layout
+from taichi_gcm.verification.cases import (CASES, ELASTIC, MODES, R, _row, case_critical_step,  # noqa: F401 (re-exported)
                               pair_critical_dt, pair_stiffness)
 
 

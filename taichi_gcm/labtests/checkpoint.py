@@ -36,11 +36,11 @@ from pathlib import Path
 import numpy as np
 import taichi as ti
 
-from .errors import InputError
-from . import schema
-from .model import State, to_nd
-from .runio import atomic_write
-from .solver import CRACK_DTYPE
+from taichi_gcm.errors import InputError
+from taichi_gcm.engine import schema
+from taichi_gcm.engine.model import State, to_nd
+from taichi_gcm.runio import atomic_write
+from taichi_gcm.engine.solver import CRACK_DTYPE
 
 MAGIC = b"TGCMCKPT"
 FORMAT_VERSION = 1
@@ -165,9 +165,9 @@ def validate(ckpt: Checkpoint) -> Checkpoint:
     shapes, the stored assembly) before the run directory is touched; CheckpointError
     ("incomplete checkpoint: ...") naming the file otherwise. A checksum proves the bytes
     are the ones written, not that the writer wrote all a resume needs."""
-    from .assembly import Assembly
-    from .labtests.driver import Driver
-    from .runio import HISTORY_COLUMNS
+    from taichi_gcm.genesis.assembly import Assembly
+    from taichi_gcm.labtests.driver import Driver
+    from taichi_gcm.runio import HISTORY_COLUMNS
 
     def bad(why):
         return CheckpointError(f"{ckpt.path}: incomplete checkpoint: {why}")

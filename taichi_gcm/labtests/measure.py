@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from .errors import GcmError
+from taichi_gcm.errors import GcmError
 
 
 def radial_strain(x0: np.ndarray, x: np.ndarray, min_radius_fraction: float = 0.3) -> float:

@@ -31,10 +31,10 @@ import inspect
 
 import taichi as ti
 
-from .schema import *  # noqa: F401,F403  (column constants, declared in schema.py)
-from .contacts import contact_phase
-from .fields import STORAGES, f64, nd_f, nd_f2, nd_i, nd_i2, nd_v3_2, vec2, vec3, vec6
-from .laws import damped_increment, rotate_frame, scaled_mass, servo_speed, wall_contact, wall_overlap
+from taichi_gcm.engine.schema import *  # noqa: F401,F403  (column constants, declared in schema.py)
+from taichi_gcm.engine.contacts import contact_phase
+from taichi_gcm.engine.fields import STORAGES, f64, nd_f, nd_f2, nd_i, nd_i2, nd_v3_2, vec2, vec3, vec6
+from taichi_gcm.engine.laws import damped_increment, rotate_frame, scaled_mass, servo_speed, wall_contact, wall_overlap
 
 # layouts with more points than this run a loop instead of unrolled code (compile time)
 UNROLL_POINTS = 8

@@ -15,11 +15,11 @@ import math
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from .campaign import PAPER_TABLE2
-from .labtests import BRAZILIAN, UNIAXIAL
-from .labrun import RunRequest, run_request
-from .rundir import check_campaign_dir, locked, stale_results
-from .runio import atomic_write, write_json
+from taichi_gcm.studies.campaign import PAPER_TABLE2
+from taichi_gcm.labtests import BRAZILIAN, UNIAXIAL
+from taichi_gcm.labtests.request import RunRequest, run_request
+from taichi_gcm.rundir import check_campaign_dir, locked, stale_results
+from taichi_gcm.runio import atomic_write, write_json
 
 METRICS = ("E_GPa", "nu", "qu_MPa", "sigma_t_MPa")
 
@@ -64,8 +64,8 @@ def plan(s: StudySettings) -> list[tuple[str, dict]]:
 def check_study(s: StudySettings) -> None:
     """Every run of the study checked (labrun.check_request) before its directory is made
     or genesis runs (the runs ``_measure`` makes); at least one rate and one layout."""
-    from .errors import InputError
-    from .labrun import check_request
+    from taichi_gcm.errors import InputError
+    from taichi_gcm.labtests.request import check_request
     if not s.rates:
         raise InputError("--rates names no rate multiple; give e.g. --rates 4,2,1")
     if not s.layouts:
@@ -103,7 +103,7 @@ def _run_or_reuse(req: RunRequest, run_dir: Path, overwrite: bool = False) -> di
     """A finished run of this very request already in ``run_dir`` (a restarted study) is
     reused with its own wall time; otherwise the run is made (replacing an unfinished
     one; a finished run of other settings only with ``overwrite``)."""
-    from .campaign import finished_result
+    from taichi_gcm.studies.campaign import finished_result
     reused = finished_result(req, run_dir)
     if reused is not None:
         return reused

@@ -11,7 +11,7 @@ import re
 
 import numpy as np
 
-from .errors import InputError
+from taichi_gcm.errors import InputError
 
 # Points per bond at most: each point costs memory and time per bond (docs/reliability.md);
 # rings(N, M) is refused from its counts, before any point is made.

@@ -7,18 +7,18 @@ from contextlib import nullcontext
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from .assembly import Assembly
-from .errors import InputError
-from .labtests import lab_test
-from .layouts import MAX_POINTS_PER_BOND
-from .materials import SET_ASSEMBLY, Material, parameter_set
-from .labtests.loading import LoadSettings
-from .labtests.run import run_lab_test
-from .studies.bounds import study_error_bound
-from .provenance import call_repr, collect, resumed
-from .provenance import command as provenance_command
-from .rundir import check_fresh, claim_fresh, locked
-from .scenes.labtest import SceneSettings, build_scene
+from taichi_gcm.genesis.assembly import Assembly
+from taichi_gcm.errors import InputError
+from taichi_gcm.labtests import lab_test
+from taichi_gcm.engine.layouts import MAX_POINTS_PER_BOND
+from taichi_gcm.engine.materials import SET_ASSEMBLY, Material, parameter_set
+from taichi_gcm.labtests.loading import LoadSettings
+from taichi_gcm.labtests.run import run_lab_test
+from taichi_gcm.studies.bounds import study_error_bound
+from taichi_gcm.provenance import call_repr, collect, resumed
+from taichi_gcm.provenance import command as provenance_command
+from taichi_gcm.rundir import check_fresh, claim_fresh, locked
+from taichi_gcm.labtests.scene import SceneSettings, build_scene
 
 
 @dataclass(frozen=True)
@@ -47,7 +47,7 @@ class RunRequest:
 def resolve_material(params: str) -> Material:
     """A set name (GCM-A1...) or ``FILE.toml:SET`` from a parameter file."""
     if ":" in params and params.split(":", 1)[0].endswith(".toml"):
-        from .specimen import load_parameter_sets
+        from taichi_gcm.genesis.specimen import load_parameter_sets
         path, name = params.split(":", 1)
         sets = load_parameter_sets(path)
         if name not in sets:
@@ -67,8 +67,8 @@ def load_assembly(name: str) -> Assembly:
         if not Path(name).is_file():
             raise InputError(f"assembly file {name} does not exist")
         return Assembly.load(name)
-    from .genesis import make_assembly
-    from .specimen import resolve_assembly_spec
+    from taichi_gcm.genesis.pipeline import make_assembly
+    from taichi_gcm.genesis.specimen import resolve_assembly_spec
     return make_assembly(resolve_assembly_spec(name))
 
 
@@ -111,8 +111,8 @@ def check_request(req: RunRequest, checkpoint_every: int | None = None) -> Check
     ranges, the parameter set or file, the layout, the specimen file, and the
     cross-checks (test against specimen shape, confinement against the bonds'
     strength, platen rate against the specimen size). Raises InputError."""
-    from .layouts import parse_layout
-    from .scenes.labtest import TESTS
+    from taichi_gcm.engine.layouts import parse_layout
+    from taichi_gcm.labtests.scene import TESTS
     if req.test not in TESTS:
         raise InputError(f"unknown test {req.test!r}; use one of {', '.join(TESTS)}")
     if not isinstance(req.params, str) or not req.params:
@@ -154,7 +154,7 @@ def check_request(req: RunRequest, checkpoint_every: int | None = None) -> Check
     if geometry["kind"] != want:
         raise InputError(f"the {req.test} test needs a {want} specimen; {assembly_name} is a {geometry['kind']}")
     load.validate(req.test, geometry)
-    from .memory import check_scene_memory
+    from taichi_gcm.engine.memory import check_scene_memory
     check_scene_memory(str(assembly_name), n_particles, n_bonds, points, bonds_estimated=not _is_npz(assembly_name))
     return CheckedRequest(req, material, load, str(assembly_name), geometry)
 
@@ -183,8 +183,8 @@ def assembly_size(name) -> tuple[dict, int, int]:
             raise InputError(f"assembly file {name} does not exist")
         assembly = Assembly.load(name)
         return assembly.geometry, assembly.n_particles, assembly.n_bonds
-    from .memory import BONDS_PER_PARTICLE_BOUND
-    from .specimen import resolve_assembly_spec
+    from taichi_gcm.engine.memory import BONDS_PER_PARTICLE_BOUND
+    from taichi_gcm.genesis.specimen import resolve_assembly_spec
     spec = resolve_assembly_spec(name)
     n = spec.particle_count()
     return spec.geometry, n, BONDS_PER_PARTICLE_BOUND * n
@@ -197,14 +197,14 @@ def assembly_geometry(name) -> dict | None:
         if not Path(name).is_file():
             raise InputError(f"assembly file {name} does not exist")
         return None
-    from .specimen import resolve_assembly_spec
+    from taichi_gcm.genesis.specimen import resolve_assembly_spec
     return resolve_assembly_spec(name).geometry
 
 
 def check_out_dir(out_dir) -> Path:
     """A run directory that can be written (existing directory or creatable path; see
     ``outpaths.out_problem``): InputError naming ``--out`` otherwise."""
-    from .outpaths import out_problem
+    from taichi_gcm.outpaths import out_problem
     out = Path(out_dir)
     why = out_problem(out, "dir")
     if why is not None:
@@ -233,11 +233,11 @@ def run_request(req: RunRequest, out_dir, progress: bool = False, checkpoint_eve
     scene = build_scene(req.test, assembly.x, assembly.r, assembly.edges, assembly.geometry, checked.material,
                         scene_settings)
     label = dict(params=checked.material.name, assembly=checked.assembly_name)
-    prov = collect(command or provenance_command(call_repr("taichi_gcm.labrun.run_request", req)),
+    prov = collect(command or provenance_command(call_repr("taichi_gcm.labtests.request.run_request", req)),
                    checked.material)
     checkpointer = None
     if checkpoint_every:
-        from .checkpoint import CKPT_DIR, Checkpointer
+        from taichi_gcm.labtests.checkpoint import CKPT_DIR, Checkpointer
         recipe = dict(test=req.test, request=asdict(req), material=asdict(checked.material),
                       scene=asdict(scene_settings), load=asdict(checked.load), label=label,
                       geometry=assembly.geometry, snapshot_every=snapshot_every or 0, provenance=prov)
@@ -259,7 +259,7 @@ def _study_bound(scene, load: LoadSettings, assembly_name: str | None) -> dict:
 
 def check_resume_dir(run_dir) -> Path:
     """A run directory that can be resumed: it exists, has not finished, has checkpoints."""
-    from .checkpoint import CKPT_DIR, checkpoint_files
+    from taichi_gcm.labtests.checkpoint import CKPT_DIR, checkpoint_files
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
         raise InputError(f"{run_dir}: no such run directory")
@@ -284,7 +284,7 @@ def _resume_run(run_dir, progress: bool = False, say=None) -> dict:
     older one when the newest is truncated or corrupt). The continued run writes the
     same history.csv, cracks.csv and result.json (but wall time) as an uninterrupted
     one. ``say`` receives notes (which checkpoint, which were skipped and why)."""
-    from .checkpoint import CKPT_DIR, CheckpointError, Checkpointer, check_model, clear, load_latest
+    from taichi_gcm.labtests.checkpoint import CKPT_DIR, CheckpointError, Checkpointer, check_model, clear, load_latest
     run_dir = check_resume_dir(run_dir)
     # read and check everything before the run directory is touched or a note printed:
     # a refused resume leaves history.csv, INTERRUPTED.txt and the checkpoints as they were
@@ -319,7 +319,7 @@ def _resume_run(run_dir, progress: bool = False, say=None) -> dict:
     with open(run_dir / CKPT_DIR / "resume.log", "a") as fh:
         fh.write(f"resumed from {ckpt.path.name} (step {ckpt.step})"
                  + "".join(f"; skipped {why}" for why in skipped) + "\n")
-    r["provenance"] = resumed(r.get("provenance"), provenance_command(call_repr("taichi_gcm.labrun.resume_run",
+    r["provenance"] = resumed(r.get("provenance"), provenance_command(call_repr("taichi_gcm.labtests.request.resume_run",
                                                                                 str(run_dir))), ckpt.step)
     return run_lab_test(scene, load, run_dir, label=r["label"], progress=progress, checkpointer=checkpointer,
                         resume=ckpt, snapshot_every=int(r.get("snapshot_every", 0)), provenance=r["provenance"],

@@ -1,6 +1,6 @@
 """Frictionless, cohesionless DEM packing of spheres in a rigid cylindrical vessel.
 
-The machinery of genesis steps 1-4 (see :mod:`taichi_gcm.genesis`, SPEC section 4):
+The machinery of genesis steps 1-4 (see :mod:`taichi_gcm.genesis.pipeline`, SPEC section 4):
 random sequential insertion at half radius, a vectorised NumPy DEM (linear contacts,
 scipy cKDTree Verlet lists with an adaptive skin, sparse incidence matrices for the force
 sums), the radius-scaling stress servo, and the growth of floaters into their cages.
@@ -21,8 +21,8 @@ from scipy.optimize import minimize
 from scipy.sparse import csr_matrix
 from scipy.spatial import cKDTree
 
-from .assembly import vessel_of, vessel_volume, wall_gaps
-from .errors import GcmError
+from taichi_gcm.genesis.assembly import vessel_of, vessel_volume, wall_gaps
+from taichi_gcm.errors import GcmError
 
 DAMPING = 0.7                # local non-viscous damping (eq. 2-3), step 2
 FIRE_DT_MAX = 1.2            # FIRE (steps 3-4): largest step, in units of the scaled-mass step

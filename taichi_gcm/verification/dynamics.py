@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import schema as K
-from .builder import ModelBuilder
-from .errors import BlowUpError
-from .model import DYNAMIC, QUASI_STATIC
-from .scenes.cube import lattice_cube
-from .solver import Solver
-from .stability_common import A1, ELASTIC, R, pair_stiffness, pair_critical_dt, _row, _caught, _pair
+from taichi_gcm.engine import schema as K
+from taichi_gcm.engine.builder import ModelBuilder
+from taichi_gcm.errors import BlowUpError
+from taichi_gcm.engine.model import DYNAMIC, QUASI_STATIC
+from taichi_gcm.scenes.cube import lattice_cube
+from taichi_gcm.engine.solver import Solver
+from taichi_gcm.verification.common import A1, ELASTIC, R, pair_stiffness, pair_critical_dt, _row, _caught, _pair
 
 
 def case_zero_damping(mode, size="small"):

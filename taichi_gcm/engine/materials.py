@@ -12,8 +12,8 @@ import math
 import sys
 from dataclasses import dataclass, replace
 
-from .errors import InputError
-from .resources import package_dir
+from taichi_gcm.errors import InputError
+from taichi_gcm.resources import package_dir
 
 if sys.version_info >= (3, 11):
     import tomllib

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields
 
-from .laws import GCM, BondLaw
+from taichi_gcm.engine.laws import GCM, BondLaw
 
 
 @dataclass(frozen=True)

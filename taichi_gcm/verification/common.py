@@ -6,14 +6,14 @@ import time
 
 import numpy as np
 
-from .builder import ModelBuilder
-from .errors import GcmError
-from .labtests import UNIAXIAL
-from .layouts import parse_layout
-from .materials import Material, parameter_set
-from .model import DYNAMIC, QUASI_STATIC
-from .scenes.pair import make_pair
-from .solver import Solver
+from taichi_gcm.engine.builder import ModelBuilder
+from taichi_gcm.errors import GcmError
+from taichi_gcm.labtests import UNIAXIAL
+from taichi_gcm.engine.layouts import parse_layout
+from taichi_gcm.engine.materials import Material, parameter_set
+from taichi_gcm.engine.model import DYNAMIC, QUASI_STATIC
+from taichi_gcm.scenes.pair import make_pair
+from taichi_gcm.engine.solver import Solver
 
 A1 = parameter_set("GCM-A1")
 ELASTIC = A1.with_(sigma_t=1e15, tau=1e15, name="elastic")

@@ -26,8 +26,8 @@ from typing import Callable
 import numpy as np
 import taichi as ti
 
-from . import schema as S
-from .fields import f64, vec2, vec3
+from taichi_gcm.engine import schema as S
+from taichi_gcm.engine.fields import f64, vec2, vec3
 
 PI = 3.141592653589793
 

@@ -14,9 +14,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import taichi as ti
 
-from . import schema as K
-from .features import Features
-from .fields import TI_DTYPES
+from taichi_gcm.engine import schema as K
+from taichi_gcm.engine.features import Features
+from taichi_gcm.engine.fields import TI_DTYPES
 
 QUASI_STATIC, DYNAMIC = "quasi-static", "dynamic"
 
@@ -66,7 +66,7 @@ def to_fields(nd: dict, names, owner, soa: bool = False) -> None:
     if not names:
         return
     host = {k: nd[k].to_numpy() for k in names}        # (no kernel may run while a builder is open)
-    from .backend import generation
+    from taichi_gcm.engine.backend import generation
     key = (generation(), bool(soa), tuple((k, host[k].shape, host[k].dtype.str, vector_width(nd[k]))
                                           for k in names))
     free = _FREE_FIELDS.get(key)
@@ -263,7 +263,7 @@ class State:
     def set_external_force(self, index, f) -> None:
         """Applied force [N] (the Model must be finalized with external_forces=True)."""
         if self.nd["particle"].shape[1] <= K.P_FEXT:
-            from .errors import InputError
+            from taichi_gcm.errors import InputError
             raise InputError("set_external_force: finalize the Model with external_forces=True")
         self.set_rows(K.P_FEXT, index, f)
 

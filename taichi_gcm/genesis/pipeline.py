@@ -16,7 +16,7 @@ Follows paper section 2.5 and SPEC section 4, after Potyondy & Cundall (2004, "P
    ``SLIVER_GAP_RATIO * min(R_A, R_B)`` (the sliver filter of SPEC section 2), plus any
    touching pair the Delaunay missed. The engine makes the bonds stress-free.
 
-The DEM (host-side NumPy, vectorised over contact pairs) is in :mod:`taichi_gcm.packing`.
+The DEM (host-side NumPy, vectorised over contact pairs) is in :mod:`taichi_gcm.genesis.packing`.
 Assemblies are cached (see :func:`default_cache_dir`) under a key hashing every field of
 the spec and :data:`GENESIS_VERSION`. The decisions and measured statistics are in
 docs/genesis.md.
@@ -35,10 +35,10 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .assembly import Assembly, delaunay_edges, vessel_of, vessel_volume, wall_gaps
-from .errors import GcmError, InputError
-from .packing import Packing, grow_floaters, insert_half_radius
-from .specimen import SpecimenSpec, resolve_assembly_spec
+from taichi_gcm.genesis.assembly import Assembly, delaunay_edges, vessel_of, vessel_volume, wall_gaps
+from taichi_gcm.errors import GcmError, InputError
+from taichi_gcm.genesis.packing import Packing, grow_floaters, insert_half_radius
+from taichi_gcm.genesis.specimen import SpecimenSpec, resolve_assembly_spec
 
 GENESIS_VERSION = "taichi-gcm-genesis-1"
 
@@ -50,7 +50,7 @@ FLOATER_MAX_GROWTH = 1.5     # a floater is never grown by more than this radius
 SLIVER_GAP_RATIO = 2.0       # keep a Delaunay edge when gap <= 2 * min(R_A, R_B); see docs
 OUTSIDE_TOL = 1e-3           # a sphere protruding through a wall by > 1e-3 R is "outside"
 
-_log = logging.getLogger("taichi_gcm.genesis")
+_log = logging.getLogger("taichi_gcm.genesis.pipeline")
 
 
 def make_bonds(x, r, gap_ratio=SLIVER_GAP_RATIO, contact_tol=None):
@@ -113,7 +113,7 @@ def make_assembly(spec: SpecimenSpec, cache_dir=None, use_cache=True, log=None) 
     """The assembly of ``spec``: from the cache when present, else by genesis (steps 1-5).
 
     Same spec (seed included) -> bit-identical arrays. ``log`` is a callable taking a line
-    of text (default: the ``taichi_gcm.genesis`` logger at INFO level).
+    of text (default: the ``taichi_gcm.genesis.pipeline`` logger at INFO level).
     """
     say = log if log is not None else _log.info
     folder = Path(cache_dir) if cache_dir is not None else default_cache_dir()
@@ -312,7 +312,7 @@ def run_genesis_cli(assembly: str, seed: int | None = None, no_cache: bool = Fal
     (the CLI maps it to exit code 2). Returns 0.
     """
     if out:                                          # before genesis, which may take minutes
-        from .outpaths import out_problem
+        from taichi_gcm.outpaths import out_problem
         why = out_problem(out, "file") or (None if str(out).endswith(".npz") else
                                            "must name a .npz file (an assembly is read back by its suffix)")
         if why is not None:

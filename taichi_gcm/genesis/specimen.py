@@ -28,14 +28,14 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .errors import InputError
-from .resources import package_dir
+from taichi_gcm.errors import InputError
+from taichi_gcm.resources import package_dir
 
 if sys.version_info >= (3, 11):
     import tomllib
 else:                                   # Python 3.10: the same parser from PyPI
     import tomli as tomllib
-from .materials import Material
+from taichi_gcm.engine.materials import Material
 
 SPECIMEN_DIR = package_dir("taichi_gcm.specimens")   # specimens/ in the repository
 
@@ -99,7 +99,7 @@ class SpecimenSpec:
 
     @property
     def geometry(self) -> dict:
-        """The Assembly geometry dict of this specimen (see taichi_gcm.assembly)."""
+        """The Assembly geometry dict of this specimen (see taichi_gcm.genesis.assembly)."""
         if self.shape == "cylinder":
             return {"kind": "cylinder", "diameter": self.diameter, "height": self.length,
                     "axis": "z", "centre": [0.0, 0.0, 0.5 * self.length]}

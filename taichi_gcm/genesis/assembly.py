@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import Delaunay
 
-from .errors import GcmError, InputError
+from taichi_gcm.errors import GcmError, InputError
 
 FORMAT = "taichi-gcm-assembly-1"
 
