@@ -24,15 +24,10 @@ from pathlib import Path
 import numpy as np
 
 from taichi_gcm.labtests import LAB_TESTS
+from taichi_gcm.runformat import CRACK_COLUMNS, CRACK_MODES, HISTORY_COLUMNS  # noqa: F401  (the formats)
 
 from .errors import RunDirNotFoundError, RunFileError, RunFileNotFoundError
 
-HISTORY_COLUMNS = (
-    "step", "axial_strain", "lateral_strain", "volumetric_strain", "axial_stress_MPa",
-    "confinement_MPa", "cracks_tension", "cracks_shear", "platen_disp_m", "load_N",
-)
-CRACK_COLUMNS = ("bond", "point", "mode", "step", "x", "y", "z", "nx", "ny", "nz", "rb")
-CRACK_MODES = ("tension", "shear")
 PARTICLE_KEYS = (
     "x_initial", "x", "r", "v", "w", "bonds", "point_state",
     "wall_point", "wall_normal", "wall_kind",

@@ -2,7 +2,8 @@
 ``result.json`` (written last and atomically, so a directory with a result.json is a
 finished run and a crash never leaves a half-written one).
 
-The formats are what ``render/`` reads; see docs/outputs.md.
+The formats are declared in ``taichi_gcm.runformat`` (what ``render/`` and ``analysis/`` read;
+described in docs/render.md, "Outputs").
 """
 from __future__ import annotations
 
@@ -16,11 +17,9 @@ from pathlib import Path
 import numpy as np
 
 from taichi_gcm.engine import schema as K
+from taichi_gcm.runformat import CRACK_COLUMNS, CRACK_MODES, HISTORY_COLUMNS
 
-HISTORY_COLUMNS = ("step", "axial_strain", "lateral_strain", "volumetric_strain", "axial_stress_MPa",
-                   "confinement_MPa", "cracks_tension", "cracks_shear", "platen_disp_m", "load_N")
-CRACK_COLUMNS = ("bond", "point", "mode", "step", "x", "y", "z", "nx", "ny", "nz", "rb")
-MODE_NAMES = {K.POINT_TENSION: "tension", K.POINT_SHEAR: "shear"}
+MODE_NAMES = dict(zip((K.POINT_TENSION, K.POINT_SHEAR), CRACK_MODES))     # point state -> crack mode
 
 
 _UMASK = os.umask(0)

@@ -38,4 +38,5 @@ def test_cube_from_the_cli(tmp_path):
     assert out.returncode == 0, out.stderr
     res = json.loads((tmp_path / "result.json").read_text())
     assert res["n_particles"] == 64 and res["steps"] == 400
-    assert (tmp_path / "history.csv").read_text().startswith("step,axial_strain")
+    from taichi_gcm.runformat import HISTORY_COLUMNS
+    assert (tmp_path / "history.csv").read_text().splitlines()[0] == ",".join(HISTORY_COLUMNS)

@@ -59,30 +59,36 @@ def compression_cube(material: Material, n_side: int = 6, radius: float = 1e-3, 
 def run_cube_compression(material: Material, n_side: int = 6, steps: int = 2000, rate: float = 1e-8,
                          layout: str = "gcm5", record_every: int = 100, out_dir=None) -> dict:
     """Compress a bonded cube between its boundary layers; returns the stress-strain
-    history and the apparent modulus (a least-squares slope), and writes history.csv and
-    result.json to ``out_dir`` if given."""
-    from taichi_gcm.runio import write_json
+    history ((S, 3): step, strain, stress [Pa]) and the apparent modulus (a least-squares
+    slope), and writes history.csv (the lab tests' columns, ``runformat.HISTORY_COLUMNS``;
+    lateral strain not measured: 0) and result.json to ``out_dir`` if given."""
+    from pathlib import Path
+
     from taichi_gcm.engine.solver import Solver
+    from taichi_gcm.runio import HistoryWriter, write_json
     model, bottom, top, height = compression_cube(material, n_side=n_side, rate=rate, layout=layout)
     sv = Solver(model, sync_every=record_every)
     area = (n_side * 2 * model.host["r"][0]) ** 2
-    rows = []
+    out = Path(out_dir) if out_dir is not None else None
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+    history = HistoryWriter(out / "history.csv" if out is not None else None)
     for _ in range(max(1, steps // record_every)):
         sv.step(record_every)
         f = sv.state.forces()
-        stress = 0.5 * (f[top, 2].sum() - f[bottom, 2].sum()) / area     # compression > 0
-        rows.append((sv.state.step, sv.state.step * rate / height, stress))
-    rows = np.array(rows)
+        load = 0.5 * (f[top, 2].sum() - f[bottom, 2].sum())                 # compression > 0
+        disp = sv.state.step * rate
+        ten, she = sv.crack_counts()
+        history.add((sv.state.step, disp / height, 0.0, disp / height, load / area / 1e6, 0.0, ten, she, disp,
+                     float(load)))
+    history.close()
+    rows = np.stack([history.column("step"), history.column("axial_strain"),
+                     history.column("axial_stress_MPa") * 1e6], axis=1)
     modulus = float(np.polyfit(rows[:, 1], rows[:, 2], 1)[0])
     result = dict(test="cube", n_particles=model.n_particles, n_bonds=model.n_bonds,
                   points_per_bond=model.n_points, steps=int(sv.state.step), apparent_modulus_GPa=modulus / 1e9,
                   final_stress_MPa=float(rows[-1, 2] / 1e6), cracks=list(sv.crack_counts()))
-    if out_dir is not None:
-        from pathlib import Path
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
-        np.savetxt(out / "history.csv", rows, delimiter=",", header="step,axial_strain,axial_stress_Pa",
-                   comments="")
+    if out is not None:
         write_json(out / "result.json", result)
     result["history"] = rows
     return result
