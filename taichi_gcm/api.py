@@ -107,6 +107,8 @@ def run_test(test: str, assembly: str | None = None, params: str = "GCM-A1", out
         raise InputError(f"run_test: assembly must be a name or a file path, got {assembly!r}")
     if out is not None and not isinstance(out, (str, Path)):
         raise InputError(f"run_test: out must be a directory path, got {out!r}")
+    if out is not None and not str(out).strip():             # Path("") is ".": never the current directory
+        raise InputError("run_test: out is empty: give a directory")
     request = RunRequest(test=test, params=params, assembly=None if assembly is None else str(assembly),
                          **options)
     run_dir = Path(out) if out is not None else default_run_dir(test, params)

@@ -111,6 +111,8 @@ BAD = [
     (dict(assembly="tiny-disc"), "cylinder"),
     (dict(confinement_MPa=5.0), "confinement"),
     (dict(out=3), "out must be"),
+    (dict(out=""), "out is empty"),
+    (dict(out="  "), "out is empty"),
 ]
 
 
