@@ -23,16 +23,14 @@ from taichi_gcm.genesis.assembly import FORMAT
 from taichi_gcm.labtests.checkpoint import decode, encode
 from taichi_gcm.cli import main
 
+import input_texts  # noqa: E402  (tests/input_texts.py)
+from input_texts import A1, SPEC  # noqa: E402
+
 CORES_LIMIT = backend.MAX_THREADS_PER_CORE * backend.usable_cores()
-SPEC = {"name": '"probe"', "shape": '"cylinder"', "diameter_mm": "10.0", "height_mm": "20.0", "d_min_mm": "1.50",
-        "d_max_mm": "2.49", "porosity": "0.35", "seed": "1"}
-A1 = {"E_tension_GPa": "50.0", "E_compression_GPa": "50.0", "eta": "0.25", "sigma_t_MPa": "33.5",
-      "tau_MPa": "43.5", "mu": "0.3"}
 
 
 def toml(table, base, **edits):
-    values = {**base, **edits}
-    return (f"[{table}]\n" + "".join(f"{k} = {v}\n" for k, v in values.items() if v is not None)).encode()
+    return input_texts.toml(table, base, **edits).encode()
 
 
 def spec(**edits):
