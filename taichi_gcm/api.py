@@ -41,7 +41,7 @@ def default_run_dir(test: str, params: str) -> Path:
 def run_in_dir(request, out, *, arch: str = "cpu", threads: int | None = None, progress: bool = False,
                checkpoint_every: int | None = None, snapshot_every: int | None = None,
                overwrite: bool = False) -> dict:
-    """Check every input of ``request`` (a labrun.RunRequest) before Taichi or genesis,
+    """Check every input of ``request`` (a labtests.request.RunRequest) before Taichi or genesis,
     initialise Taichi, run it into the run directory ``out``; return the result dict.
     The one implementation behind ``taichi-gcm run`` and ``run_test`` (crack maps are
     drawn by the caller, ``write_crack_maps``). ``out`` holding an earlier run is

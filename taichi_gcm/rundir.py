@@ -57,7 +57,7 @@ def check_fresh(run_dir, overwrite: bool = False, option: str = "--out") -> Path
     """A directory a fresh run may write: new, empty, or without taichi-gcm outputs;
     with ``overwrite``, also one that holds an earlier run. Raises InputError naming the
     directory and the option otherwise (no file is touched). Whether the path can be
-    made at all is ``labrun.check_out_dir``'s business."""
+    made at all is ``labtests.request.check_out_dir``'s business."""
     out = Path(run_dir)
     found = run_outputs(out)
     if found and not overwrite:

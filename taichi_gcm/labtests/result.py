@@ -4,7 +4,7 @@ The test's own fields come from its record (``LabTest.results``: E and nu of a c
 test, sigma_t of a Brazilian test); the failure process from the crack analytics
 (``taichi_gcm.analysis``, on the host, after the run). What a run was asked with and where
 it ran (provenance) and the committed study's error bound for its settings are added by
-the caller (``labtests.run``, ``labrun``): this module reads only the finished run.
+the caller (``labtests.run``, ``labtests.request``): this module reads only the finished run.
 """
 from __future__ import annotations
 

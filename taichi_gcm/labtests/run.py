@@ -49,7 +49,7 @@ def _run_lab_test(scene: LabScene, load: LoadSettings = LoadSettings(), out_dir=
     ``progress``: a bar or plain lines on stderr (taichi_gcm.progress); ``out_dir/run.log``
     gets the plain lines either way. ``provenance`` (taichi_gcm.provenance.collect; made
     here when None) goes into result.json, and so do the ``extra`` fields (the caller's
-    knowledge of the run, e.g. labrun's ``study_error_bound``).
+    knowledge of the run, e.g. the request's ``study_error_bound``).
     ``snapshot_every`` N > 0 saves the particle state every N loading steps (and at the
     start of loading) to ``out_dir/snapshots/step_XXXXXXXX.npz`` (runio.SnapshotWriter).
     """

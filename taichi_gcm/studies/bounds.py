@@ -1,6 +1,6 @@
 """The committed study's error bound for a run's settings (``taichi_gcm/data/study.json``).
 
-Read by whoever asks for a run (the CLI's and the API's ``labrun.run_request``, the campaign),
+Read by whoever asks for a run (the CLI's and the API's ``labtests.request.run_request``, the campaign),
 never by the run itself: a run's numbers do not depend on the study. It reads the table only,
 so nothing here imports the runs (no import cycle through the study that makes the table).
 """

@@ -73,7 +73,7 @@ SCHEDULER_TIMEOUT_S = 5.0     # how long --scheduler may take to accept a connec
 def check_campaign(settings: CampaignSettings, workers: int = 1, scheduler: str | None = None) -> list[RunRequest]:
     """Every input of a campaign, before its directory is made or genesis runs: the sets
     (at least one, each once), the confinements, the worker count (at most 4 x the usable
-    cores, as --threads), each run's request (labrun.check_request) and, with
+    cores, as --threads), each run's request (labtests.request.check_request) and, with
     ``scheduler``, that a scheduler answers there. Returns the plan; InputError otherwise."""
     from taichi_gcm.engine.backend import check_threads
     from taichi_gcm.labtests.request import check_request

@@ -62,7 +62,7 @@ def plan(s: StudySettings) -> list[tuple[str, dict]]:
 
 
 def check_study(s: StudySettings) -> None:
-    """Every run of the study checked (labrun.check_request) before its directory is made
+    """Every run of the study checked (labtests.request.check_request) before its directory is made
     or genesis runs (the runs ``_measure`` makes); at least one rate and one layout."""
     from taichi_gcm.errors import InputError
     from taichi_gcm.labtests.request import check_request

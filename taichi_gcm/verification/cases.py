@@ -27,8 +27,8 @@ a step cap, so nothing can hang. The checks:
                       from K and the masses): bounded below, BlowUpError above.
 
 Each ``case_*(mode, size)`` returns result rows; ``CASES`` names them. The cases live by
-concept in ``stability_statics``, ``stability_loading`` and ``stability_dynamics`` (shared
-pieces in ``stability_common``); the suite that runs and reports them is ``taichi_gcm.verification.suite``.
+concept in ``statics``, ``loading`` and ``dynamics`` (shared
+pieces in ``common``); the suite that runs and reports them is ``taichi_gcm.verification.suite``.
 """
 from __future__ import annotations
 
