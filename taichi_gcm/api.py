@@ -46,17 +46,14 @@ def run_in_dir(request, out, *, arch: str = "cpu", threads: int | None = None, p
     The one implementation behind ``taichi-gcm run`` and ``run_test`` (crack maps are
     drawn by the caller, ``write_crack_maps``). ``out`` holding an earlier run is
     refused unless ``overwrite``; it is locked from here to the end of the run (rundir)."""
-    from taichi_gcm.labtests.request import check_out_dir, check_request, check_snapshot_every, run_request
-    from taichi_gcm.rundir import check_fresh, locked
-    check_request(request, checkpoint_every)
-    check_snapshot_every(request, snapshot_every)
-    check_out_dir(out)
-    check_fresh(out, overwrite)
+    from taichi_gcm.labtests.request import check_run, run_request
+    from taichi_gcm.rundir import locked
+    checked = check_run(request, out, checkpoint_every, snapshot_every, overwrite)
     with locked(out, note=f"{request.test} run"):              # a second writer is refused before Taichi starts
         from taichi_gcm.engine.backend import init
         init(arch=arch, threads=threads)
         return run_request(request, out, progress=progress, checkpoint_every=checkpoint_every,
-                           snapshot_every=snapshot_every, overwrite=overwrite)
+                           snapshot_every=snapshot_every, overwrite=overwrite, checked=checked)
 
 
 def write_crack_maps(run_dir) -> tuple[Path, ...]:

@@ -109,7 +109,7 @@ class HistoryWriter:
 def crack_log(cracks: np.ndarray, bond_radius: np.ndarray) -> dict[str, np.ndarray]:
     """Solver.cracks() as the arrays ``analysis.read_cracks`` gives for cracks.csv: bond,
     point, step, mode (0 tension, 1 shear), position, normal (K, 3), rb (the bond radius)."""
-    mode = np.array([list(MODE_NAMES).index(int(m)) for m in cracks["mode"]], np.int8)
+    mode = np.where(cracks["mode"] == K.POINT_TENSION, 0, 1).astype(np.int8)   # CRACK_MODES' index
     return dict(bond=cracks["bond"].astype(np.int64), point=cracks["point"].astype(np.int64), mode=mode,
                 step=cracks["step"].astype(np.int64), position=np.asarray(cracks["x"], float).reshape(-1, 3),
                 normal=np.asarray(cracks["n"], float).reshape(-1, 3), rb=bond_radius[cracks["bond"]])

@@ -212,14 +212,10 @@ def check_out_dir(out_dir) -> Path:
     return out
 
 
-def run_request(req: RunRequest, out_dir, progress: bool = False, checkpoint_every: int | None = None,
-                snapshot_every: int | None = None, overwrite: bool = False, command=None) -> dict:
-    """Validate, make (or load) the assembly, build the scene and run the protocol;
-    ``checkpoint_every`` steps, write a checkpoint into ``out_dir/checkpoints``;
-    ``snapshot_every`` loading steps, the particle state into ``out_dir/snapshots``.
-    ``out_dir`` must not hold an earlier run unless ``overwrite`` (which removes it), and
-    is locked while the run writes it (rundir). ``command``: what asked for the run, for
-    result.json's provenance (default: the CLI's command line, or this call)."""
+def check_run(req: RunRequest, out_dir, checkpoint_every: int | None = None, snapshot_every: int | None = None,
+              overwrite: bool = False) -> CheckedRequest:
+    """Every input of a run before genesis or Taichi: the request, the checkpoint and snapshot
+    intervals, and a run directory that can be written and holds no run (unless ``overwrite``)."""
     checked = check_request(req, checkpoint_every)
     check_snapshot_every(req, snapshot_every)
     if out_dir is not None:
@@ -227,6 +223,21 @@ def run_request(req: RunRequest, out_dir, progress: bool = False, checkpoint_eve
         check_fresh(out_dir, overwrite)                      # before genesis; again under the lock
     elif checkpoint_every or snapshot_every:
         raise InputError("checkpoints and snapshots need a run directory (--out)")
+    return checked
+
+
+def run_request(req: RunRequest, out_dir, progress: bool = False, checkpoint_every: int | None = None,
+                snapshot_every: int | None = None, overwrite: bool = False, command=None,
+                checked: CheckedRequest | None = None) -> dict:
+    """Validate, make (or load) the assembly, build the scene and run the protocol;
+    ``checkpoint_every`` steps, write a checkpoint into ``out_dir/checkpoints``;
+    ``snapshot_every`` loading steps, the particle state into ``out_dir/snapshots``.
+    ``out_dir`` must not hold an earlier run unless ``overwrite`` (which removes it), and
+    is locked while the run writes it (rundir). ``command``: what asked for the run, for
+    result.json's provenance (default: the CLI's command line, or this call). ``checked``: what
+    ``check_run`` returned for these arguments (the caller checked them already)."""
+    if checked is None:
+        checked = check_run(req, out_dir, checkpoint_every, snapshot_every, overwrite)
     assembly = load_assembly(checked.assembly_name)
     checked.load.validate(req.test, assembly.geometry)
     scene_settings = SceneSettings(layout=req.layout, alpha=req.alpha)
