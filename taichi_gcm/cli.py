@@ -20,6 +20,7 @@ from pathlib import Path
 
 from taichi_gcm import __version__
 from taichi_gcm.errors import GcmError, InputError
+from taichi_gcm.engine.schema import CRACKED_CONTACTS
 from taichi_gcm.labtests import LAB_TESTS
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
@@ -72,6 +73,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--overwrite", action="store_true", help="replace a run already in --out, removing "
                      "an earlier run's files (refused otherwise: a result is never replaced silently)")
     run.add_argument("--layout", default="gcm5", help="local points: gcm5 (paper), pcm, rings(N,M)")
+    run.add_argument("--cracked-contact", default="bond", choices=CRACKED_CONTACTS,
+                     help="where a cracked point of a gapped pair pushes again: bond (its reference, "
+                     "the default) or surface (once the particle surfaces touch); docs/table2.md")
     run.add_argument("--rate", type=_positive(float, "--rate"), default=None,
                      help="platen speed, m per step (default the paper's: "
                      + "; ".join(f"{t.name} {t.rate:g}" for t in LAB_TESTS.values()) + ")")
@@ -110,6 +114,7 @@ def build_parser() -> argparse.ArgumentParser:
     t2.add_argument("--assembly", default=None, help="cylinder assembly for every set (default: each set's)")
     t2.add_argument("--disc", default=None, help="Brazilian disc assembly for every set")
     t2.add_argument("--layout", default="gcm5")
+    t2.add_argument("--cracked-contact", default="bond", choices=CRACKED_CONTACTS)
     t2.add_argument("--rate", type=_positive(float, "--rate"), default=None)
     t2.add_argument("--brazilian-rate", type=_positive(float, "--brazilian-rate"), default=None)
     st = sub.add_parser("study", help="error against run time over rate, layout, damping, resolution")
@@ -210,7 +215,8 @@ def _run(args) -> int:
     if args.assembly and args.specimen:
         raise InputError("give either --assembly or --specimen, not both")
     request = RunRequest(test=args.test, params=args.params, assembly=args.assembly or args.specimen,
-                         confinement_MPa=args.confinement, layout=args.layout, rate=args.rate,
+                         confinement_MPa=args.confinement, layout=args.layout,
+                         cracked_contact=args.cracked_contact, rate=args.rate,
                          alpha=args.alpha, stop_fraction=args.stop_fraction, max_strain=args.max_strain,
                          max_steps=args.max_steps, record_every=args.record_every,
                          allow_fast_rate=args.allow_fast_rate)
@@ -264,7 +270,8 @@ def _table2(args) -> int:
         raise InputError("--confinements needs at least one confinement > 0 MPa")
     settings = CampaignSettings(sets=tuple(s.strip() for s in args.sets.split(",") if s.strip()),
                                 confinements_MPa=confinements, assembly=args.assembly, disc=args.disc,
-                                layout=args.layout, rate=args.rate, brazilian_rate=args.brazilian_rate)
+                                layout=args.layout, cracked_contact=args.cracked_contact, rate=args.rate,
+                                brazilian_rate=args.brazilian_rate)
     from taichi_gcm.studies.campaign import check_campaign
     from taichi_gcm.labtests.request import check_out_dir
     check_campaign(settings, args.workers, args.scheduler)  # every run's inputs, before the first starts

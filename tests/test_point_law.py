@@ -11,19 +11,23 @@ from taichi_gcm.scenes.pair import drive, make_pair
 
 
 @ti.kernel
-def _law(inp: ti.types.ndarray(dtype=ti.f64, ndim=2), out: ti.types.ndarray(dtype=ti.f64, ndim=2)):
+def _law(inp: ti.types.ndarray(dtype=ti.f64, ndim=2), out: ti.types.ndarray(dtype=ti.f64, ndim=2),
+         surface: ti.template()):
     for i in range(inp.shape[0]):
         Fn, fs, state, cracked = laws.point_law(inp[i, 0], vec2(inp[i, 1], inp[i, 2]), ti.i32(inp[i, 3]),
-                                                inp[i, 4], inp[i, 5], inp[i, 6], inp[i, 7])
+                                                inp[i, 4], inp[i, 5], inp[i, 6], inp[i, 7], inp[i, 8], surface)
         out[i, 0], out[i, 1], out[i, 2], out[i, 3], out[i, 4] = Fn, fs[0], fs[1], state, cracked
 
 
-def law(rows):
+def law(rows, gap=None):
+    """The point law at rows (U, fs, ft, state, kn, Fnt, Fs, mu); with ``gap`` [m], the
+    ``"surface"`` cracked contact with that initial surface gap."""
     rows = np.asarray(rows, np.float64)
+    rows = np.hstack([rows, np.full((len(rows), 1), 0.0 if gap is None else gap)])
     inp = ti.ndarray(ti.f64, shape=rows.shape)
     inp.from_numpy(rows)
     out = ti.ndarray(ti.f64, shape=(len(rows), 5))
-    _law(inp, out)
+    _law(inp, out, gap is not None)
     return out.to_numpy()
 
 
@@ -138,3 +142,23 @@ def test_bilinear_modulus_on_each_side_of_zero():
         drive(sv, 10, v_b=[sign * delta / 10, 0, 0])
         F, _, _ = sv.state.bond_forces(1)
         assert abs(F[0][0]) == pytest.approx(modulus * np.pi * R ** 2 / (2 * R) * delta, rel=1e-9)
+
+
+def test_surface_cracked_contact_pushes_only_once_surfaces_touch():
+    """``cracked_contact = "surface"`` (SPEC §2): a cracked point of a pair with initial gap
+    g carries ``Fn = kn (U - g)`` for U > g and nothing below (closed form); its friction
+    follows that force; intact points are unchanged; a zero gap is the ``"bond"`` law."""
+    g = 2e-6
+    U = np.array([-1e-6, 0.5e-6, 1.9e-6, 2.0e-6, 2.5e-6, 4e-6])
+    rows = [[u, 50.0, 0.0, K.POINT_TENSION, KN, FNT, FS, MU] for u in U]
+    o = law(rows, gap=g)
+    assert np.array_equal(o[:, 0], np.maximum(KN * (U - g), 0.0))
+    assert np.allclose(np.hypot(o[:, 1], o[:, 2]), np.minimum(50.0, MU * np.maximum(KN * (U - g), 0.0)), rtol=1e-14)
+    # intact points: the same as the bond law, crack test included
+    intact = [[u, 10.0, 0.0, K.POINT_INTACT, KN, FNT, FS, MU] for u in U]
+    assert np.array_equal(law(intact, gap=g), law(intact))
+    # a point cracking in shear inside the gap loses its normal force at once
+    o = law([[1e-6, 1e3, 0.0, K.POINT_INTACT, KN, FNT, FS, MU]], gap=g)
+    assert o[0, 3] == K.POINT_SHEAR and o[0, 0] == 0.0 and o[0, 1] == 0.0
+    # gap 0 (overlapping pairs): bit for bit the bond law
+    assert np.array_equal(law(rows, gap=0.0), law(rows))

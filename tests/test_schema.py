@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_column_constants_are_the_kernels_layout():
-    assert (S.BC_KN, S.BC_KTH_B, S.N_BOND_CONST) == (0, 9, 10)
+    assert (S.BC_KN, S.BC_KTH_B, S.BC_GAP, S.N_BOND_CONST) == (0, 9, 10, 11)
     assert (S.P_X, S.P_XREF, S.P_FEXT, S.N_PARTICLE) == (0, 5, 6, 7)
     assert (S.WL_PARTIAL, S.N_WALL_LOAD, 2 * S.WALL_CHUNKS) == (4, 132, 128)
     assert (S.FL_CONTACT_OVERFLOW, S.N_FLAGS, S.LOG_COLS, S.N_WALL_CONST) == (11, 12, 10, 4)
@@ -28,12 +28,14 @@ def test_column_constants_are_the_kernels_layout():
     assert S.HOT_STATE == ("particle", "bond_vec", "point_f", "point_int")
 
 
-@pytest.mark.parametrize("extras", [{}, dict(contacts=True, external_forces=True, servo=True)])
+@pytest.mark.parametrize("extras", [{}, dict(contacts=True, external_forces=True, servo=True), "surface"])
 def test_every_array_is_allocated_as_declared(extras):
     x, r, edges = lattice_cube(3, seed=2)
     b = ModelBuilder()
     b.add_particles(x, r)
-    b.add_bonds(edges, parameter_set("GCM-A2"), layout="gcm5")
+    surface = extras == "surface"
+    extras = {} if surface else extras
+    b.add_bonds(edges, parameter_set("GCM-A2"), layout="gcm5", cracked_contact="surface" if surface else "bond")
     if extras:
         b.add_wall((0, 0, -1e-3), (0, 0, 1))
     m = b.finalize(**extras)
@@ -53,8 +55,10 @@ def test_every_array_is_allocated_as_declared(extras):
         nd = m.nd[name] if name in m.nd else st.nd[name]
         assert tuple(nd.shape) == S.shape(name, sizes, m.features), name
     assert st.nd["particle"].shape[1] == (S.P_FEXT + 1 if extras else S.P_XREF)
-    assert sv.features.bond_law.name == "gcm-bilinear" and sv.features.serial
-    assert m.features.as_dict()["bond_law"] == "gcm-bilinear"
+    law = "gcm-bilinear-surface" if surface else "gcm-bilinear"
+    assert sv.features.bond_law.name == law and sv.features.serial and sv.features.bilinear
+    assert m.features.as_dict()["bond_law"] == law
+    assert m.nd["bond_const"].shape[1] == (S.N_BOND_CONST if surface else S.BC_GAP)
 
 
 def test_docs_table_is_the_schema():

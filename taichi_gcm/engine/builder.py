@@ -14,7 +14,7 @@ from taichi_gcm.engine import schema as K
 from taichi_gcm.engine.backend import ensure_init
 from taichi_gcm.errors import InputError
 from taichi_gcm.engine.features import Features
-from taichi_gcm.engine.laws import bond_law_for
+from taichi_gcm.engine.laws import CRACKED_CONTACTS, bond_law_for
 from taichi_gcm.engine.layouts import parse_layout
 from taichi_gcm.engine.materials import Material
 from taichi_gcm.engine.model import DYNAMIC, QUASI_STATIC, Model, allocate
@@ -51,6 +51,7 @@ class ModelBuilder:
     def __init__(self):
         self._x, self._r, self._kind, self._v = [], [], [], []
         self._bond_sets = []
+        self._cracked_contact = "bond"
         self._walls = []
         self._n = 0
 
@@ -75,10 +76,18 @@ class ModelBuilder:
         self._n += len(x)
         return idx
 
-    def add_bonds(self, pairs, material: Material, layout="gcm5", seed: int = 0) -> None:
+    def add_bonds(self, pairs, material: Material, layout="gcm5", seed: int = 0,
+                  cracked_contact: str = "bond") -> None:
         """Bond the index pairs (M,2) with ``material`` and local-point ``layout``
         ("pcm", "gcm5", "rings(N,M)" or a (P,3) array). In-plane axes start at a random
-        angle about the normal, drawn from ``seed``."""
+        angle about the normal, drawn from ``seed``. ``cracked_contact``: where a cracked
+        point of a gapped pair pushes again, ``"bond"`` or ``"surface"`` (SPEC §2,
+        laws.CRACKED_CONTACTS)."""
+        if cracked_contact not in CRACKED_CONTACTS:
+            raise InputError(f"cracked_contact must be one of {', '.join(CRACKED_CONTACTS)}, got {cracked_contact!r}")
+        if self._bond_sets and self._cracked_contact != cracked_contact:
+            raise InputError("all bonds of a scene must share one cracked_contact")
+        self._cracked_contact = cracked_contact
         pairs = np.asarray(pairs, np.int64).reshape(-1, 2)
         if not isinstance(material, Material):
             raise InputError(f"add_bonds: material must be a Material, got {type(material).__name__}")
@@ -196,12 +205,16 @@ class ModelBuilder:
                     wall_x=stack("x"), wall_n=stack("n"), wall_v=stack("v"), wall_e1=stack("e1"),
                     wall_e2=stack("e2"), wall_const=wall_const,
                     wall_kind=np.array([w["kind"] for w in walls], np.int32))
+        features = Features(n_points=P, bond_law=bond_law_for(material, self._cracked_contact),
+                            quasi_static=mode == QUASI_STATIC,
+                            bonds=M > 0, walls=W > 0, external=bool(external_forces), servo=bool(servo),
+                            contacts=bool(contacts))
         arrays = dict(
             particle_const=np.stack([r, mass, inertia, *bond_stiffness_sums(const, incidence, start)], 1),
             particle_kind=kind,
             csr=np.concatenate([start, incidence]).astype(np.int32),
             bond_ab=bonds.astype(np.int32) if M else np.zeros((1, 2), np.int32),
-            bond_const=const if M else np.zeros((1, K.N_BOND_CONST)),
+            bond_const=np.ascontiguousarray((const if M else np.zeros((1, K.N_BOND_CONST)))[:, :K.columns_used("bond_const", features)]),
             layout=lay,
             wall_geom=np.stack([host["wall_n"], host["wall_e1"], host["wall_e2"]], 1),
             wall_const=wall_const,
@@ -216,9 +229,6 @@ class ModelBuilder:
             np.array([0.0, 0.0, 0.0, skin])
         arrays["contact_const"] = contact_const
         info = dict(critical_dt=crit, log_capacity=cap, dt_safety=dt_safety, skin=skin)
-        features = Features(n_points=P, bond_law=bond_law_for(material), quasi_static=mode == QUASI_STATIC,
-                            bonds=M > 0, walls=W > 0, external=bool(external_forces), servo=bool(servo),
-                            contacts=bool(contacts))
         return Model(mode=mode, dt=step_dt, alpha=float(alpha), max_move=float(max_move),
                      n_particles=N, n_bonds=M, n_points=P, n_walls=W, layout_name=layout_name, features=features,
                      host=host, nd={k: allocate(k, v) for k, v in arrays.items()}, material=material, info=info)

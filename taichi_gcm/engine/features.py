@@ -16,7 +16,8 @@ from taichi_gcm.engine.laws import GCM, BondLaw
 @dataclass(frozen=True)
 class Features:
     """n_points : local points per bond (the point loop is unrolled up to 8)
-    bond_law     : the bond's law (laws.BondLaw; ``gcm-bilinear`` for two moduli)
+    bond_law     : the bond's law (laws.BondLaw; ``gcm-bilinear`` for two moduli, ``-surface``
+                   where cracked points push once the surfaces touch)
     quasi_static : scaled masses (eq. 17-18) instead of real ones
     bonds, walls, external, servo, contacts : the scene has bonds / walls / applied forces /
                    servo-driven walls / unbonded contacts
@@ -43,7 +44,12 @@ class Features:
 
     @property
     def bilinear(self) -> bool:
-        return self.bond_law.name.endswith("bilinear")
+        return "bilinear" in self.bond_law.name.split("-")
+
+    @property
+    def surface_contact(self) -> bool:
+        """Cracked points of gapped pairs push once the surfaces touch (laws.CRACKED_CONTACTS)."""
+        return self.bond_law.cracked_contact == "surface"
 
     def as_dict(self) -> dict:
         """JSON-able: the law by name."""

@@ -73,12 +73,17 @@ def rotate_vector(n_old: vec3, n_new: vec3, v: vec3, twist: f64) -> vec3:
 
 # ---------------------------------------------------------------------- bond
 @ti.func
-def point_law(U: f64, fs: vec2, state: ti.i32, kn_j: f64, fnt_j: f64, fs_j: f64, mu: f64):
+def point_law(U: f64, fs: vec2, state: ti.i32, kn_j: f64, fnt_j: f64, fs_j: f64, mu: f64,
+              gap: f64, surface: ti.template()):
     """The local-point constitutive law (paper Figure 2, SPEC §2).
 
     U     : accumulated normal approach [m] (positive = compression); kn_j its stiffness
     fs    : trial shear force in the bond frame [N]
     state : POINT_INTACT / POINT_TENSION / POINT_SHEAR before this step
+    gap, surface : where a cracked point pushes again (``cracked_contact``, SPEC §2):
+            ``surface`` False (``"bond"``): at the bond's reference ``U = 0``; True
+            (``"surface"``): once the particle surfaces touch, ``Fn = kn_j (U - gap)``
+            with ``gap = max(d0 - R_A - R_B, 0)`` [m] the bond's initial surface gap
     Returns (Fn, fs, state, cracked_now) with ``Fn = kn_j U``. Intact: brittle Mohr-Coulomb
     with a tension cut-off, ``Fn < -Fnt_j`` cracks in tension, else ``|fs| > Fs_j + mu
     max(Fn, 0)`` in shear (a force exactly at strength stays intact); cracked: no tension
@@ -94,6 +99,8 @@ def point_law(U: f64, fs: vec2, state: ti.i32, kn_j: f64, fnt_j: f64, fs_j: f64,
             state = S.POINT_SHEAR
             cracked_now = 1
     if state != S.POINT_INTACT:
+        if ti.static(surface):
+            Fn = kn_j * (U - gap)
         Fn = ti.max(Fn, 0.0)
         limit = mu * Fn
         if limit <= 0.0:
@@ -130,25 +137,49 @@ def gcm_load(bond_const: ti.template(), e):
 
 
 @ti.func
+def gcm_surface_load(bond_const: ti.template(), e):
+    """``gcm_load`` and the bond's initial surface gap [m] (``cracked_contact = "surface"``)."""
+    return ti.Vector([bond_const[e, S.BC_KN], bond_const[e, S.BC_KN_T], bond_const[e, S.BC_KS],
+                      bond_const[e, S.BC_FNT], bond_const[e, S.BC_FS], bond_const[e, S.BC_MU],
+                      bond_const[e, S.BC_GAP]], f64)
+
+
+@ti.func
 def _gcm_point(c, w: f64, U: f64, fs_old: vec2, vs: f64, vt: f64, dt: f64, state: ti.i32,
-               normal_stiffness: ti.template()):
+               normal_stiffness: ti.template(), surface: ti.template()):
     """One local point of weight ``w``: ``kn_j`` (eq. 19), the shear trial force
-    ``Fs_j = Fs_j(old) - w Ks v_shear dt`` in the bond frame (eqs. 11-12), then the point law."""
+    ``Fs_j = Fs_j(old) - w Ks v_shear dt`` in the bond frame (eqs. 11-12), then the point law
+    (with ``surface``, the gap is ``c[6]``)."""
     kn_j = normal_stiffness(U, w, c[0], c[1])
     fs = fs_old - (w * c[2] * dt) * vec2(vs, vt)
-    return point_law(U, fs, state, kn_j, w * c[3], w * c[4], c[5])
+    gap = 0.0
+    if ti.static(surface):
+        gap = c[6]
+    return point_law(U, fs, state, kn_j, w * c[3], w * c[4], c[5], gap, surface)
 
 
 @ti.func
 def gcm_point(c, w: f64, U: f64, fs_old: vec2, vs: f64, vt: f64, dt: f64, state: ti.i32):
     """The GCM point with one modulus: (Fn, Fs, state, cracked_now) (``_gcm_point``)."""
-    return _gcm_point(c, w, U, fs_old, vs, vt, dt, state, normal_stiffness_linear)
+    return _gcm_point(c, w, U, fs_old, vs, vt, dt, state, normal_stiffness_linear, False)
 
 
 @ti.func
 def gcm_bilinear_point(c, w: f64, U: f64, fs_old: vec2, vs: f64, vt: f64, dt: f64, state: ti.i32):
     """The GCM point with tension and compression moduli (``_gcm_point``)."""
-    return _gcm_point(c, w, U, fs_old, vs, vt, dt, state, normal_stiffness_bilinear)
+    return _gcm_point(c, w, U, fs_old, vs, vt, dt, state, normal_stiffness_bilinear, False)
+
+
+@ti.func
+def gcm_surface_point(c, w: f64, U: f64, fs_old: vec2, vs: f64, vt: f64, dt: f64, state: ti.i32):
+    """``gcm_point`` whose cracked points push once the surfaces touch."""
+    return _gcm_point(c, w, U, fs_old, vs, vt, dt, state, normal_stiffness_linear, True)
+
+
+@ti.func
+def gcm_bilinear_surface_point(c, w: f64, U: f64, fs_old: vec2, vs: f64, vt: f64, dt: f64, state: ti.i32):
+    """``gcm_bilinear_point`` whose cracked points push once the surfaces touch."""
+    return _gcm_point(c, w, U, fs_old, vs, vt, dt, state, normal_stiffness_bilinear, True)
 
 
 def gcm_constants(material, r_a, r_b, d0, layout) -> np.ndarray:
@@ -175,6 +206,7 @@ def gcm_constants(material, r_a, r_b, d0, layout) -> np.ndarray:
     c[:, S.BC_KT] = 2.0 * (np.maximum(kn, kn_t) + ks)                          # eq. 18
     c[:, S.BC_KTH_A] = ks * d_ac ** 2 + ks * d_ac * d_bc + 2 * ksr2 + 2 * knr2
     c[:, S.BC_KTH_B] = ks * d_bc ** 2 + ks * d_ac * d_bc + 2 * ksr2 + 2 * knr2
+    c[:, S.BC_GAP] = np.maximum(d0 - (r_a + r_b), 0.0)                         # cracked_contact "surface"
     return c
 
 
@@ -201,7 +233,8 @@ class BondLaw:
     cracked_now)`` for a local point of weight ``w``, accumulated approach ``U`` [m],
     stored shear force ``fs_old`` [N] and shear velocity ``(vs, vt)`` in the bond frame;
     and its closed forms. Adding a law: a record here (and its columns in schema.py if
-    it needs others), plus its tests."""
+    it needs others), plus its tests. ``cracked_contact`` says where its cracked points
+    push again (``CRACKED_CONTACTS``, SPEC §2)."""
 
     name: str
     columns: tuple
@@ -209,17 +242,29 @@ class BondLaw:
     load: Callable
     point: Callable
     closed_forms: Callable
+    cracked_contact: str = "bond"
 
 
+CRACKED_CONTACTS = S.CRACKED_CONTACTS
 _GCM_COLUMNS = tuple(c.name for c in S.BY_NAME["bond_const"].columns)
 GCM = BondLaw("gcm", _GCM_COLUMNS, gcm_constants, gcm_load, gcm_point, gcm_closed_forms)
 GCM_BILINEAR = BondLaw("gcm-bilinear", _GCM_COLUMNS, gcm_constants, gcm_load, gcm_bilinear_point, gcm_closed_forms)
-BOND_LAWS = {law.name: law for law in (GCM, GCM_BILINEAR)}
+GCM_SURFACE = BondLaw("gcm-surface", _GCM_COLUMNS, gcm_constants, gcm_surface_load, gcm_surface_point,
+                      gcm_closed_forms, cracked_contact="surface")
+GCM_BILINEAR_SURFACE = BondLaw("gcm-bilinear-surface", _GCM_COLUMNS, gcm_constants, gcm_surface_load,
+                               gcm_bilinear_surface_point, gcm_closed_forms, cracked_contact="surface")
+BOND_LAWS = {law.name: law for law in (GCM, GCM_BILINEAR, GCM_SURFACE, GCM_BILINEAR_SURFACE)}
 
 
-def bond_law_for(material) -> BondLaw:
-    """The law of a material: bilinear when its tension and compression moduli differ."""
-    return GCM_BILINEAR if material is not None and material.bilinear else GCM
+def bond_law_for(material, cracked_contact: str = "bond") -> BondLaw:
+    """The law of a material: bilinear when its tension and compression moduli differ;
+    ``cracked_contact`` one of CRACKED_CONTACTS."""
+    if cracked_contact not in CRACKED_CONTACTS:
+        raise ValueError(f"cracked_contact must be one of {', '.join(CRACKED_CONTACTS)}, got {cracked_contact!r}")
+    bilinear = material is not None and material.bilinear
+    if cracked_contact == "surface":
+        return GCM_BILINEAR_SURFACE if bilinear else GCM_SURFACE
+    return GCM_BILINEAR if bilinear else GCM
 
 
 # ---------------------------------------------------------------------- unbonded contact

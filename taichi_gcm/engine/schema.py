@@ -70,7 +70,8 @@ ARRAYS = (
         C("FS", "N", "shear strength (eq. 20)"), C("MU", "-", "friction coefficient"),
         C("RB", "m", "bond radius min(R_A, R_B)"), C("KT", "N/m", "eq. 18 translational stiffness"),
         C("KTH_A", "N m", "eq. 18 rotational stiffness, side A"),
-        C("KTH_B", "N m", "eq. 18 rotational stiffness, side B")),
+        C("KTH_B", "N m", "eq. 18 rotational stiffness, side B"),
+        C("GAP", "m", "initial surface gap max(d0 - R_A - R_B, 0)", feature="surface_contact")),
           "bond-law constants (laws.BondLaw.constants)", hot=True),
     Array("layout", "model", "point", ("P", "COLS"), "f64", 0, "LY", (
         C("S", "Rb", "in-plane coordinate along s"), C("T", "Rb", "along t"), C("W", "-", "area weight")),
@@ -149,6 +150,10 @@ BY_NAME = {a.name: a for a in ARRAYS}
 
 # codes stored in the arrays
 POINT_INTACT, POINT_TENSION, POINT_SHEAR = 0, 1, 2
+# where a cracked point of a gapped pair pushes again (SPEC §2; laws.BondLaw.cracked_contact):
+# "bond", on the bond's reference U = 0 (lattice-style closure through the cement); "surface",
+# once the particle surfaces touch (U > BC_GAP; overlapping pairs keep their reference)
+CRACKED_CONTACTS = ("bond", "surface")
 # blow-up kinds: NaN/Inf; runaway motion; a bond whose normal turned by more than 60 deg
 # in one step (centres pushed through each other); a quasi-static particle with an
 # applied force and nothing to resist it

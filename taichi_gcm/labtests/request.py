@@ -11,6 +11,7 @@ from taichi_gcm.genesis.assembly import Assembly
 from taichi_gcm.errors import InputError
 from taichi_gcm.labtests import lab_test
 from taichi_gcm.engine.layouts import MAX_POINTS_PER_BOND
+from taichi_gcm.engine.schema import CRACKED_CONTACTS
 from taichi_gcm.engine.materials import SET_ASSEMBLY, Material, parameter_set
 from taichi_gcm.labtests.loading import LoadSettings
 from taichi_gcm.labtests.run import run_lab_test
@@ -30,6 +31,7 @@ class RunRequest:
     assembly: str | None = None
     confinement_MPa: float = 0.0
     layout: str = "gcm5"
+    cracked_contact: str = "bond"          # laws.CRACKED_CONTACTS (SPEC §2)
     rate: float | None = None
     alpha: float = 0.7
     stop_fraction: float = 0.7
@@ -124,6 +126,8 @@ def check_request(req: RunRequest, checkpoint_every: int | None = None) -> Check
         raise InputError(f"--layout: {exc}") from None
     if points > MAX_POINTS_PER_BOND:
         raise InputError(f"--layout {req.layout} has {points} points per bond, more than {MAX_POINTS_PER_BOND}")
+    if req.cracked_contact not in CRACKED_CONTACTS:
+        raise InputError(f"--cracked-contact must be one of {', '.join(CRACKED_CONTACTS)}, got {req.cracked_contact!r}")
     _finite_number("--alpha", req.alpha, 0.0, 1.0, hi_open=True, hint=" (local damping coefficient, default 0.7)")
     _finite_number("--confinement", req.confinement_MPa, 0.0, hint=" MPa")
     if req.rate is not None:
@@ -240,7 +244,7 @@ def run_request(req: RunRequest, out_dir, progress: bool = False, checkpoint_eve
         checked = check_run(req, out_dir, checkpoint_every, snapshot_every, overwrite)
     assembly = load_assembly(checked.assembly_name)
     checked.load.validate(req.test, assembly.geometry)
-    scene_settings = SceneSettings(layout=req.layout, alpha=req.alpha)
+    scene_settings = SceneSettings(layout=req.layout, alpha=req.alpha, cracked_contact=req.cracked_contact)
     scene = build_scene(req.test, assembly.x, assembly.r, assembly.edges, assembly.geometry, checked.material,
                         scene_settings)
     label = dict(params=checked.material.name, assembly=checked.assembly_name)

@@ -23,6 +23,10 @@ from taichi_gcm.engine.model import QUASI_STATIC, Model
 TESTS = tuple(LAB_TESTS)
 PLATEN_FACTOR = 1.0          # wall contact stiffness factor of E_c pi R (SPEC §5)
 MEMBRANE_FACTOR = 0.1        # "around 10% of the inter-particle stiffness" (paper §3)
+# panels are this much wider / taller than their share of the surface: they overlap at their
+# edges, so no particle slips between two of them as they move inward
+PANEL_WIDTH_OVERLAP = 1.15
+PANEL_HEIGHT_OVERLAP = 1.02
 
 
 @dataclass(frozen=True)
@@ -36,6 +40,8 @@ class SceneSettings:
     membrane_factor : panel contact stiffness / (E_c pi R)
     contacts        : unbonded frictional contacts between particles (grid search)
     seed            : seed of the bonds' in-plane axes
+    cracked_contact : where a cracked point of a gapped pair pushes again, "bond" or
+                      "surface" (SPEC §2, engine.laws.CRACKED_CONTACTS)
     """
 
     layout: str = "gcm5"
@@ -46,6 +52,7 @@ class SceneSettings:
     membrane_factor: float = MEMBRANE_FACTOR
     contacts: bool = True
     seed: int = 0
+    cracked_contact: str = "bond"
 
 
 @dataclass
@@ -61,6 +68,9 @@ class LabScene:
     geometry: dict
     height0: float                    # initial platen gap [m]
     info: dict = field(default_factory=dict)
+    panel_level: np.ndarray = field(default_factory=lambda: np.zeros(0, int))   # (n_panels,) level j
+    membrane_sectors: int = 0         # panels around (0: no membrane)
+    membrane_levels: int = 0          # rings of panels along the axis
 
     @property
     def lab(self) -> LabTest:
@@ -79,20 +89,24 @@ def build_scene(test: str | LabTest, x, r, edges, geometry: dict, material: Mate
     r = np.asarray(r, np.float64)
     b = ModelBuilder()
     b.add_particles(x, r)
-    b.add_bonds(edges, material, layout=settings.layout, seed=settings.seed)
+    b.add_bonds(edges, material, layout=settings.layout, seed=settings.seed,
+                cracked_contact=settings.cracked_contact)
     z_low = float(np.min(x[:, 2] - r))
     z_high = float(np.max(x[:, 2] + r))
     bottom = b.add_wall((0.0, 0.0, z_low), (0.0, 0.0, 1.0), stiffness_factor=PLATEN_FACTOR, kind=0)
     top = b.add_wall((0.0, 0.0, z_high), (0.0, 0.0, -1.0), stiffness_factor=PLATEN_FACTOR, kind=0)
     membrane, areas, info = [], [], dict(z_low=z_low, z_high=z_high)
+    shape = dict(panel_level=np.zeros(0, int))
     if lab.membrane:
         membrane, areas = _add_membrane(b, x, r, geometry, settings, z_low, z_high)
         info["membrane_particles_per_panel"] = panel_coverage(x, r, settings)
+        n_s, n_l = settings.membrane_sectors, settings.membrane_levels
+        shape = dict(panel_level=np.repeat(np.arange(n_l), n_s), membrane_sectors=n_s, membrane_levels=n_l)
     model = b.finalize(mode=settings.mode, alpha=settings.alpha, servo=lab.membrane,
                        contacts=settings.contacts)
     return LabScene(test=lab.name, model=model, bottom=bottom, top=top, membrane=np.array(membrane, int),
                     panel_area=np.array(areas), geometry=dict(geometry), height0=z_high - z_low,
-                    info=info)
+                    info=info, **shape)
 
 
 MIN_PANEL_PARTICLES = 2      # median outer-layer particles per membrane panel (below: refused)
@@ -129,15 +143,17 @@ def panel_coverage(x, r, settings: SceneSettings) -> dict:
 
 def _add_membrane(b, x, r, geometry, settings, z_low, z_high):
     """Planar panels tangent to the specimen's outer radius: ``sectors`` around, ``levels``
-    along the axis. Panels do not interact with each other and overlap slightly at their
-    edges so no particle can slip between two of them as they move inward."""
+    along the axis (wall order: level by level from the bottom, sectors counter-clockwise
+    from +x). Panels do not interact with each other and overlap slightly at their edges
+    (PANEL_WIDTH_OVERLAP, PANEL_HEIGHT_OVERLAP) so no particle can slip between two of them
+    as they move inward."""
     n_s, n_l = settings.membrane_sectors, settings.membrane_levels
     if n_s < 6 or n_l < 1:
         raise InputError(f"membrane needs at least 6 sectors and 1 level, got {n_s} x {n_l}")
     rho = float(np.max(np.hypot(x[:, 0], x[:, 1]) + r))
     height = z_high - z_low
-    half_w = rho * np.tan(np.pi / n_s) * 1.15
-    half_h = 0.5 * height / n_l * 1.02
+    half_w = rho * np.tan(np.pi / n_s) * PANEL_WIDTH_OVERLAP
+    half_h = 0.5 * height / n_l * PANEL_HEIGHT_OVERLAP
     walls, areas = [], []
     for j in range(n_l):
         zc = z_low + (j + 0.5) * height / n_l
@@ -149,3 +165,55 @@ def _add_membrane(b, x, r, geometry, settings, z_low, z_high):
             # nominal area: the panel's share of the cylinder surface
             areas.append(2 * np.pi * rho / n_s * height / n_l)
     return walls, areas
+
+
+@dataclass(frozen=True)
+class PanelGeometry:
+    """Where the membrane panels go to follow the specimen, and what they press on.
+
+    centre : (n, 3) panel reference points [m] (x, y as they are; z the level's middle)
+    half1  : (n,) half heights (along z) [m]; half2 : (n,) half widths [m]
+    area   : (n,) contacted area [m2], the panel's share of the deformed cylinder's surface
+    """
+
+    centre: np.ndarray
+    half1: np.ndarray
+    half2: np.ndarray
+    area: np.ndarray
+
+
+def panel_radius(position, normal) -> np.ndarray:
+    """Distance of each panel's plane from the specimen axis [m] ((n, 3) reference points
+    and inward unit normals, horizontal)."""
+    return -np.einsum("ij,ij->i", np.asarray(position, float), np.asarray(normal, float))
+
+
+def follow_geometry(scene: LabScene, position, normal, z_bottom: float, z_top: float) -> PanelGeometry:
+    """The membrane that follows the specimen: with the platens at ``z_bottom`` and
+    ``z_top`` and h = (z_top - z_bottom) / levels, the panels of level j span
+    [z_bottom + j h, z_bottom + (j + 1) h] (grown by PANEL_HEIGHT_OVERLAP) and a panel at
+    distance rho from the axis is rho tan(pi / sectors) PANEL_WIDTH_OVERLAP wide on each side
+    (a ring still closes around a bulging specimen); its contacted area is
+    (2 pi rho / sectors) h. ``position``, ``normal``: (n_panels, 3), the panels' current
+    reference points and inward normals."""
+    n_s, n_l = scene.membrane_sectors, scene.membrane_levels
+    position = np.asarray(position, float)
+    rho = panel_radius(position, normal)
+    h = (z_top - z_bottom) / n_l
+    centre = position.copy()
+    centre[:, 2] = z_bottom + (scene.panel_level + 0.5) * h
+    return PanelGeometry(centre=centre, half1=np.full(len(rho), 0.5 * h * PANEL_HEIGHT_OVERLAP),
+                         half2=rho * np.tan(np.pi / n_s) * PANEL_WIDTH_OVERLAP,
+                         area=2 * np.pi * rho / n_s * h)
+
+
+def contacted_area(scene: LabScene, position, normal, half1, z_bottom: float, z_top: float) -> np.ndarray:
+    """(n_panels,) area [m2] each panel presses on, whether it follows the specimen or not:
+    its share of the cylinder's surface, 2 pi rho / sectors wide, over the part of its own
+    height (half1 / PANEL_HEIGHT_OVERLAP either side of its centre) between the platens.
+    A fixed panel of an end ring loses the height the specimen lost."""
+    rho = panel_radius(position, normal)
+    z = np.asarray(position, float)[:, 2]
+    half = np.asarray(half1, float) / PANEL_HEIGHT_OVERLAP
+    height = np.clip(np.minimum(z + half, z_top) - np.maximum(z - half, z_bottom), 0.0, None)
+    return 2 * np.pi * rho / scene.membrane_sectors * height

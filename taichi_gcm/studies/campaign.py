@@ -46,6 +46,7 @@ class CampaignSettings:
     assembly: str | None = None
     disc: str | None = None
     layout: str = "gcm5"
+    cracked_contact: str = "bond"
     rate: float | None = None
     brazilian_rate: float | None = None
     record_every: int = 100
@@ -58,7 +59,8 @@ def plan(settings: CampaignSettings) -> list[RunRequest]:
         resolve_material(name)                                    # fail early on a bad name
         cyl = settings.assembly or default_assembly(UNIAXIAL.name, name)
         disc = settings.disc or default_assembly(BRAZILIAN.name, name)
-        common = dict(params=name, layout=settings.layout, record_every=settings.record_every)
+        common = dict(params=name, layout=settings.layout, cracked_contact=settings.cracked_contact,
+                      record_every=settings.record_every)
         runs.append(RunRequest(test=UNIAXIAL.name, assembly=cyl, rate=settings.rate, **common))
         for c in settings.confinements_MPa:
             runs.append(RunRequest(test=TRIAXIAL.name, assembly=cyl, confinement_MPa=float(c), rate=settings.rate,
@@ -178,6 +180,7 @@ def finished_result(req: RunRequest, run_dir) -> dict | None:
     same = (isinstance(res, dict) and res.get("status") not in (None, "interrupted")
             and res.get("test") == req.test and res.get("params") == req.params.split(":")[-1]
             and res.get("assembly") == req.assembly and res.get("layout") == req.layout
+            and res.get("cracked_contact", "bond") == req.cracked_contact
             and math.isclose(res.get("confinement_MPa", -1.0), req.confinement_MPa, abs_tol=1e-9)
             and math.isclose(res.get("rate_m_per_step", -1.0), rate, rel_tol=1e-9)
             and math.isclose(res.get("alpha", -1.0), req.alpha, rel_tol=1e-12))
