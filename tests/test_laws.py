@@ -57,7 +57,7 @@ def test_point_stiffness_and_unbonded_stiffness():
 @ti.kernel
 def _unbonded(inp: nd2, out: nd2):
     for i in range(inp.shape[0]):
-        fn, fs = laws.unbonded_force(inp[i, 0], inp[i, 1], inp[i, 2], inp[i, 3], v3(inp, i, 4), v3(inp, i, 7),
+        fn, fs, _ = laws.unbonded_force(inp[i, 0], inp[i, 1], inp[i, 2], inp[i, 3], v3(inp, i, 4), v3(inp, i, 7),
                                      v3(inp, i, 10), inp[i, 13])
         out[i, 0] = fn
         for c in ti.static(range(3)):

@@ -130,7 +130,8 @@ class ModelBuilder:
     def finalize(self, mode: str = QUASI_STATIC, alpha: float = 0.7, dt: float | None = None,
                  dt_safety: float = 0.5, max_move: float = 0.1, log_capacity: int | None = None,
                  external_forces: bool = False, servo: bool = False, contacts: bool = False,
-                 contact_material: Material | None = None, skin: float | None = None) -> Model:
+                 contact_material: Material | None = None, skin: float | None = None,
+                 energy: bool = False) -> Model:
         """Freeze the scene into a Model.
 
         mode      : "quasi-static" (dt = 1, scaled masses, eq. 17-18) or "dynamic"
@@ -143,6 +144,7 @@ class ModelBuilder:
         contacts  : unbonded frictional particle contacts found by the grid search, with
                     E_c, eta, mu of ``contact_material`` (default: the bonds' material) and
                     a search ``skin`` [m] (default 0.2 of the mean radius)
+        energy    : compile in the energy budget's accumulators (engine/energy.py)
         """
         ensure_init()
         if mode not in (QUASI_STATIC, DYNAMIC):
@@ -208,7 +210,7 @@ class ModelBuilder:
         features = Features(n_points=P, bond_law=bond_law_for(material, self._cracked_contact),
                             quasi_static=mode == QUASI_STATIC,
                             bonds=M > 0, walls=W > 0, external=bool(external_forces), servo=bool(servo),
-                            contacts=bool(contacts))
+                            contacts=bool(contacts), energy=bool(energy))
         arrays = dict(
             particle_const=np.stack([r, mass, inertia, *bond_stiffness_sums(const, incidence, start)], 1),
             particle_kind=kind,

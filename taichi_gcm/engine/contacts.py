@@ -18,16 +18,17 @@ import taichi as ti
 
 from taichi_gcm.engine.fields import STORAGES, f64, nd_f, nd_f2, nd_i, nd_i2, nd_v3_2, vec3
 from taichi_gcm.engine.laws import rotate_vector, unbonded_force, unbonded_stiffness
-from taichi_gcm.engine.schema import (CC_E, CC_ETA, CC_MU, CC_SKIN, CV_F, CV_FS, CV_K, CV_MI, CV_MJ, CV_N, FL_CONTACT_OVERFLOW,
+from taichi_gcm.engine.schema import (CC_E, CC_ETA, CC_MU, CC_SKIN, CV_E, CV_F, CV_FS, CV_K, CV_MI, CV_MJ, CV_N, FL_CONTACT_OVERFLOW,
                      FL_FROZEN, FL_N_CONTACTS, P_V, P_W, P_X, P_XREF, PC_R, W_X, W_XREF, WC_HALF1, WC_HALF2,
                      WG_E1, WG_E2, WG_N)
 
 
 @ti.func
 def contact_phase(contact_pair: ti.template(), contact_const: ti.template(), particle_const: ti.template(),
-                  particle: ti.template(), dt: f64, serial: ti.template(), flags: ti.template(),
-                  contact_vec: ti.template()):
-    """Per candidate pair: the unbonded contact force on j and the moments on i and j."""
+                  particle: ti.template(), dt: f64, serial: ti.template(), energy: ti.template(),
+                  flags: ti.template(), contact_vec: ti.template()):
+    """Per candidate pair: the unbonded contact force on j and the moments on i and j
+    (with ``energy``, the step's friction work in row CV_E)."""
     E = contact_const[CC_E]
     eta = contact_const[CC_ETA]
     mu = contact_const[CC_MU]
@@ -49,6 +50,8 @@ def contact_phase(contact_pair: ti.template(), contact_const: ti.template(), par
         if ov <= 0.0 or d <= 0.0:
             for row in ti.static((CV_N, CV_FS, CV_F, CV_MI, CV_MJ, CV_K)):
                 contact_vec[c, row] = zero
+            if ti.static(energy):
+                contact_vec[c, CV_E] = zero
         else:
             n = dvec / d
             kn, ks = unbonded_stiffness(E, eta, ri, rj)
@@ -60,7 +63,9 @@ def contact_phase(contact_pair: ti.template(), contact_const: ti.template(), par
             if n_old.norm_sqr() > 0.0:                       # touching before: carry the shear
                 fs = rotate_vector(n_old, n, contact_vec[c, CV_FS], 0.5 * (wi + wj).dot(n) * dt)
                 fs = fs - fs.dot(n) * n
-            fn, fs = unbonded_force(kn, ks, mu, ov, n, fs, vrel, dt)
+            fn, fs, slipped = unbonded_force(kn, ks, mu, ov, n, fs, vrel, dt)
+            if ti.static(energy):
+                contact_vec[c, CV_E] = vec3(slipped, 0.0, 0.0)
             F = fn * n + fs
             di, dj = (xc - xi).norm(), (xc - xj).norm()
             contact_vec[c, CV_N] = n

@@ -21,6 +21,8 @@ class Features:
     quasi_static : scaled masses (eq. 17-18) instead of real ones
     bonds, walls, external, servo, contacts : the scene has bonds / walls / applied forces /
                    servo-driven walls / unbonded contacts
+    energy       : the energy budget's accumulators (damping, friction and boundary work,
+                   energy released at cracking; engine/energy.py)
     serial       : every loop on one thread (small scenes; the Solver's choice)
     parallel_walls : wall reactions in fixed parallel chunks (GPU; the Solver's choice)"""
 
@@ -32,6 +34,7 @@ class Features:
     external: bool = False
     servo: bool = False
     contacts: bool = False
+    energy: bool = False
     serial: bool = False
     parallel_walls: bool = False
 

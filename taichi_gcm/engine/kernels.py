@@ -34,7 +34,7 @@ import taichi as ti
 from taichi_gcm.engine.schema import *  # noqa: F401,F403  (column constants, declared in schema.py)
 from taichi_gcm.engine.contacts import contact_phase
 from taichi_gcm.engine.fields import STORAGES, f64, nd_f, nd_f2, nd_i, nd_i2, nd_v3_2, vec2, vec3, vec6
-from taichi_gcm.engine.laws import damped_increment, rotate_frame, scaled_mass, servo_speed, wall_contact, wall_overlap
+from taichi_gcm.engine.laws import damped_increment, damping_work, rotate_frame, scaled_mass, servo_speed, wall_contact, wall_overlap
 
 # layouts with more points than this run a loop instead of unrolled code (compile time)
 UNROLL_POINTS = 8
@@ -49,7 +49,8 @@ def bond_point(e, j, layout: ti.template(), R, c0n, c0s, c0t, csn, cst, ctn, cts
     """Local point j of bond e: kinematics (eq. 8-10), the bond ``law``'s point (trial
     forces, eq. 11-12, and the point law, with the bond's ``consts`` from ``law.load``),
     the crack record. Returns its contributions (Fn, Fs_s, Fs_t, t Fn, s Fn,
-    s Fs_t - t Fs_s) to the bond's resultant."""
+    s Fs_t - t Fs_s) to the bond's resultant, and its energy terms (laws: released, slipped,
+    stored [J])."""
     pa = R * layout[j, 0]
     pb = R * layout[j, 1]
     wj = layout[j, 2]
@@ -58,8 +59,8 @@ def bond_point(e, j, layout: ti.template(), R, c0n, c0s, c0t, csn, cst, ctn, cts
     vs = c0s + pb * cts
     vt = c0t + pa * cst
     U = point_f[e, j, PT_U] - vn * dt                           # approach > 0
-    Fn, fs, state, cracked = law.point(consts, wj, U, vec2(point_f[e, j, PT_FS], point_f[e, j, PT_FT]), vs, vt,
-                                       dt, point_int[e, j, PI_STATE])
+    Fn, fs, state, cracked, energy = law.point(consts, wj, U, vec2(point_f[e, j, PT_FS], point_f[e, j, PT_FT]),
+                                               vs, vt, dt, point_int[e, j, PI_STATE])
     point_f[e, j, PT_U] = U
     point_f[e, j, PT_FS] = fs[0]
     point_f[e, j, PT_FT] = fs[1]
@@ -79,7 +80,7 @@ def bond_point(e, j, layout: ti.template(), R, c0n, c0s, c0t, csn, cst, ctn, cts
                 log[slot, 7 + c] = n[c]
         else:
             flags[FL_LOG_OVERFLOW] = 1
-    return vec6(Fn, fs[0], fs[1], pb * Fn, pa * Fn, pa * fs[1] - pb * fs[0])
+    return vec6(Fn, fs[0], fs[1], pb * Fn, pa * Fn, pa * fs[1] - pb * fs[0]), energy
 
 
 @ti.func
@@ -135,16 +136,23 @@ def bond_phase(bond_ab: ti.template(), bond_const: ti.template(), layout: ti.tem
         consts = features.bond_law.load(bond_const, e)
         R = bond_const[e, BC_RB]
         acc = vec6(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        lost = vec3(0.0, 0.0, 0.0)
         if ti.static(n_points <= UNROLL_POINTS):
             for j in ti.static(range(n_points)):
-                acc += bond_point(e, j, layout, R, c0n, c0s, c0t, csn, cst, ctn, cts, n, s, t, x0,
-                                  dt, step, consts, features.bond_law,
-                                  point_f, point_int, flags, log)
+                part, energy = bond_point(e, j, layout, R, c0n, c0s, c0t, csn, cst, ctn, cts, n, s, t, x0,
+                                          dt, step, consts, features.bond_law,
+                                          point_f, point_int, flags, log)
+                acc += part
+                lost += energy
         else:
             for j in range(n_points):
-                acc += bond_point(e, j, layout, R, c0n, c0s, c0t, csn, cst, ctn, cts, n, s, t, x0,
-                                  dt, step, consts, features.bond_law,
-                                  point_f, point_int, flags, log)
+                part, energy = bond_point(e, j, layout, R, c0n, c0s, c0t, csn, cst, ctn, cts, n, s, t, x0,
+                                          dt, step, consts, features.bond_law,
+                                          point_f, point_int, flags, log)
+                acc += part
+                lost += energy
+        if ti.static(features.energy):
+            bond_vec[e, B_E] += vec3(lost[0], lost[1], 0.0)
         sum_fn, sum_fss, sum_fst, sum_bfn, sum_afn, sum_twist = acc[0], acc[1], acc[2], acc[3], acc[4], acc[5]
         F = sum_fn * n + sum_fss * s + sum_fst * t               # eq. 13-14, on B
         Mc = sum_bfn * s - sum_afn * t + sum_twist * n          # sum_j r_j x F_j
@@ -216,8 +224,11 @@ def wall_reactions(particle: ti.template(), particle_const: ti.template(), wall:
 def gather(i, csr: ti.template(), bond_vec: ti.template(), contact_csr: ti.template(),
            contact_vec: ti.template(), particle_const: ti.template(), features: ti.template()):
     """Force [N], moment [N m] and eq. 18 stiffness sums (k_t [N/m], k_theta [N m]) of
-    particle i's bonds and unbonded contacts, in CSR order (no float atomics)."""
+    particle i's bonds and unbonded contacts, in CSR order (no float atomics), and the
+    friction work [J] of the last step of the contacts where it is the i side (with
+    ``features.energy``)."""
     n_particles = particle_const.shape[0]
+    slipped = 0.0
     f = vec3(0.0, 0.0, 0.0)
     m = vec3(0.0, 0.0, 0.0)
     # the bonds' eq. 18 stiffness sums are constant: summed once at finalize in this
@@ -246,7 +257,9 @@ def gather(i, csr: ti.template(), bond_vec: ti.template(), contact_csr: ti.templ
                 f -= contact_vec[c, CV_F]
                 m += contact_vec[c, CV_MI]
                 kth += ck[1]
-    return f, m, kt, kth
+                if ti.static(features.energy):
+                    slipped += contact_vec[c, CV_E][0]
+    return f, m, kt, kth, slipped
 
 
 @ti.func
@@ -268,7 +281,7 @@ def integrate_phase(csr: ti.template(), bond_vec: ti.template(), contact_csr: ti
     for i in range(n_particles):
         if flags[FL_FROZEN] != 0:
             continue
-        f, m, kt, kth = gather(i, csr, bond_vec, contact_csr, contact_vec, particle_const, features)
+        f, m, kt, kth, slipped = gather(i, csr, bond_vec, contact_csr, contact_vec, particle_const, features)
         x = particle[i, P_X]
         r = particle_const[i, PC_R]
         if ti.static(features.walls):
@@ -299,10 +312,17 @@ def integrate_phase(csr: ti.template(), bond_vec: ti.template(), contact_csr: ti
                     # no static solution and a zero scaled mass would silently ignore it
                     if kt == 0.0 and particle[i, P_FEXT].norm() > 0.0:
                         unresisted = 1
+            v_old, om_old = v, om
             if mass > 0.0:
                 v = damped_increment(f, v, alpha, mass, dt)
             if inertia > 0.0:
                 om = damped_increment(m, om, alpha, inertia, dt)
+            if ti.static(features.energy):
+                damped = damping_work(f, v_old, v, alpha, dt) * ti.cast(mass > 0.0, f64) \
+                    + damping_work(m, om_old, om, alpha, dt) * ti.cast(inertia > 0.0, f64)
+                kinetic = 0.5 * (mass * v.norm_sqr() + inertia * om.norm_sqr())
+                prev = particle[i, P_E]
+                particle[i, P_E] = vec3(prev[0] + damped, kinetic, prev[2] + slipped)
         x_new = x + v * dt
         bad = 0
         for c in ti.static(range(3)):
@@ -342,12 +362,18 @@ def move_walls(dt: f64, features: ti.template(), wall_geom: ti.template(), wall_
             flags[FL_FROZEN] = 1
         if ti.static(features.walls):
             for w in range(wall.shape[0]):
+                v_old = wall[w, W_V]
                 if ti.static(features.servo):
                     gain = wall_load[w, WL_GAIN]
                     if gain > 0.0:
                         vn = servo_speed(wall_load[w, WL_TARGET], wall_load[w, WL_FORCE], wall_load[w, WL_KSUM],
                                          gain, wall_const[w, WC_VMAX], dt)
                         wall[w, W_V] = vn * wall_geom[w, WG_N]
+                if ti.static(features.energy):
+                    # the reaction of this step's positions times the wall's mid-step travel
+                    # (the pairing of the particles' damping work: docs/engine.md, "Energy")
+                    wall_load[w, WL_WORK] += wall_load[w, WL_FORCE] * \
+                        (0.5 * (v_old + wall[w, W_V])).dot(wall_geom[w, WG_N]) * dt
                 wall[w, W_X] += wall[w, W_V] * dt
                 if (wall[w, W_X] - wall[w, W_XREF]).norm() > 0.5 * contact_const[CC_SKIN]:
                     flags[FL_REBUILD] = 1
@@ -381,8 +407,8 @@ def make_advance(hot):
             bond_phase(bond_ab, bond_const, layout, particle_const, particle, dt, step + 1, features,
                        bond_vec, point_f, point_int, flags, log)
         if ti.static(features.contacts):
-            contact_phase(contact_pair, contact_const, particle_const, particle, dt, features.serial, flags,
-                          contact_vec)
+            contact_phase(contact_pair, contact_const, particle_const, particle, dt, features.serial,
+                          features.energy, flags, contact_vec)
     return advance
 
 

@@ -145,22 +145,48 @@ def gcm_surface_load(bond_const: ti.template(), e):
 
 
 @ti.func
+def spring_energy(fn: f64, fs_sq: f64, kn: f64, ks: f64) -> f64:
+    """Elastic energy [J] of a linear normal and shear spring holding normal force ``fn``
+    and shear force of squared magnitude ``fs_sq``: ``fn^2 / (2 kn) + |fs|^2 / (2 ks)``
+    (a spring of zero stiffness holds no force and no energy)."""
+    e = 0.0
+    if kn > 0.0:
+        e += 0.5 * fn * fn / kn
+    if ks > 0.0:
+        e += 0.5 * fs_sq / ks
+    return e
+
+
+@ti.func
 def _gcm_point(c, w: f64, U: f64, fs_old: vec2, vs: f64, vt: f64, dt: f64, state: ti.i32,
                normal_stiffness: ti.template(), surface: ti.template()):
     """One local point of weight ``w``: ``kn_j`` (eq. 19), the shear trial force
     ``Fs_j = Fs_j(old) - w Ks v_shear dt`` in the bond frame (eqs. 11-12), then the point law
-    (with ``surface``, the gap is ``c[6]``)."""
+    (with ``surface``, the gap is ``c[6]``). Also returns the point's energy terms [J]
+    ``(released, slipped, stored)``: the elastic energy lost in the step it cracks (trial
+    intact energy minus the cracked point's), the friction work of a cracked point that
+    slides (trial minus returned shear energy), and the energy it stores after the step
+    (``spring_energy``; unused results cost nothing: the compiler drops them)."""
     kn_j = normal_stiffness(U, w, c[0], c[1])
-    fs = fs_old - (w * c[2] * dt) * vec2(vs, vt)
+    ks_j = w * c[2]
+    fs = fs_old - (ks_j * dt) * vec2(vs, vt)
     gap = 0.0
     if ti.static(surface):
         gap = c[6]
-    return point_law(U, fs, state, kn_j, w * c[3], w * c[4], c[5], gap, surface)
+    Fn, fs_new, state_new, cracked = point_law(U, fs, state, kn_j, w * c[3], w * c[4], c[5], gap, surface)
+    stored = spring_energy(Fn, fs_new.norm_sqr(), kn_j, ks_j)
+    trial = spring_energy(kn_j * U, fs.norm_sqr(), kn_j, ks_j)
+    released, slipped = 0.0, 0.0
+    if cracked:
+        released = trial - stored
+    elif state != S.POINT_INTACT:
+        slipped = spring_energy(0.0, fs.norm_sqr() - fs_new.norm_sqr(), kn_j, ks_j)
+    return Fn, fs_new, state_new, cracked, vec3(released, slipped, stored)
 
 
 @ti.func
 def gcm_point(c, w: f64, U: f64, fs_old: vec2, vs: f64, vt: f64, dt: f64, state: ti.i32):
-    """The GCM point with one modulus: (Fn, Fs, state, cracked_now) (``_gcm_point``)."""
+    """The GCM point with one modulus: (Fn, Fs, state, cracked_now, energy) (``_gcm_point``)."""
     return _gcm_point(c, w, U, fs_old, vs, vt, dt, state, normal_stiffness_linear, False)
 
 
@@ -230,7 +256,7 @@ class BondLaw:
     stiffness sums the mass scaling reads), and two ``ti.func``s the bond kernel calls
     through ``Features.bond_law``: ``load(bond_const, e)`` (its constants of bond e, once
     per bond) and ``point(c, w, U, fs_old, vs, vt, dt, state) -> (Fn, Fs, state,
-    cracked_now)`` for a local point of weight ``w``, accumulated approach ``U`` [m],
+    cracked_now, energy)`` (energy: vec3 released, slipped, stored [J]) for a local point of weight ``w``, accumulated approach ``U`` [m],
     stored shear force ``fs_old`` [N] and shear velocity ``(vs, vt)`` in the bond frame;
     and its closed forms. Adding a law: a record here (and its columns in schema.py if
     it needs others), plus its tests. ``cracked_contact`` says where its cracked points
@@ -279,14 +305,19 @@ def unbonded_stiffness(E: f64, eta: f64, ri: f64, rj: f64):
 
 @ti.func
 def unbonded_force(kn: f64, ks: f64, mu: f64, overlap: f64, n: vec3, fs: vec3, vrel: vec3, dt: f64):
-    """(Fn, Fs) of an unbonded contact: ``Fn = Kn overlap`` (no tension), the carried shear
-    force ``fs`` [N] plus ``-Ks v_shear dt``, scaled back to Coulomb's ``|Fs| <= mu Fn``."""
+    """(Fn, Fs, slipped) of an unbonded contact: ``Fn = Kn overlap`` (no tension), the
+    carried shear force ``fs`` [N] plus ``-Ks v_shear dt``, scaled back to Coulomb's
+    ``|Fs| <= mu Fn``; ``slipped`` [J] is the friction work of the step (trial minus
+    returned shear energy)."""
     fs -= ks * (vrel - vrel.dot(n) * n) * dt
     fn = kn * overlap
     mag = fs.norm()
+    slipped = 0.0
     if mag > mu * fn:
+        trial_sq = fs.norm_sqr()
         fs *= mu * fn / mag
-    return fn, fs
+        slipped = spring_energy(0.0, trial_sq - fs.norm_sqr(), kn, ks)
+    return fn, fs, slipped
 
 
 # ---------------------------------------------------------------------- wall
@@ -320,6 +351,17 @@ def damped_increment(force: vec3, velocity: vec3, alpha: f64, mass: f64, dt: f64
     for c in ti.static(range(3)):
         v[c] += (force[c] - alpha * ti.abs(force[c]) * ti.math.sign(v[c])) / mass * dt
     return v
+
+
+@ti.func
+def damping_work(force: vec3, v_old: vec3, v_new: vec3, alpha: f64, dt: f64) -> f64:
+    """Work [J] done against local damping in one step of ``damped_increment``: its force
+    ``alpha |F| sign(v_old)`` per component times the mid-step velocity ``(v_old + v_new) / 2``
+    (so that ``m (v_new^2 - v_old^2) / 2`` equals the work of ``F`` minus this, exactly)."""
+    work = 0.0
+    for c in ti.static(range(3)):
+        work += alpha * ti.abs(force[c]) * ti.math.sign(v_old[c]) * 0.5 * (v_old[c] + v_new[c]) * dt
+    return work
 
 
 @ti.func

@@ -204,15 +204,16 @@ class State:
         state = cls({k: allocate(k, v) for k, v in arrays.items()})
         state.alloc_log(model.info.get("log_capacity", 1024))
         # what the scene disables gets one-element placeholders (kernel arguments only)
-        state.alloc_contacts(sizes["N"] if model.contacts else 0, 1)
+        state.alloc_contacts(sizes["N"] if model.contacts else 0, 1, feat)
         state.nd["wall_lists"] = allocate("wall_lists", K.host_zeros("wall_lists", dict(sizes, Q=1))
                                           if model.n_walls else np.zeros(1, np.int32))
         return state
 
-    def alloc_contacts(self, n_particles: int, capacity: int) -> dict:
-        """Fresh (empty) unbonded-contact arrays of ``capacity`` pairs; returns them."""
+    def alloc_contacts(self, n_particles: int, capacity: int, features=None) -> dict:
+        """Fresh (empty) unbonded-contact arrays of ``capacity`` pairs (the optional rows of
+        ``features``); returns them."""
         sizes = dict(N=n_particles, C=capacity)
-        arrays = {k: allocate(k, K.host_zeros(k, sizes))
+        arrays = {k: allocate(k, K.host_zeros(k, sizes, features))
                   for k in ("contact_pair", "contact_vec", "contact_start", "contact_csr")}
         self.nd.update(arrays)
         return arrays

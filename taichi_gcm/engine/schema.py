@@ -101,11 +101,17 @@ ARRAYS = (
         C("X", "m", "position"), C("V", "m/s", "velocity (half steps)"), C("W", "rad/s", "spin (half steps)"),
         C("F", "N", "contact force of the last step"), C("M", "N m", "contact moment of the last step"),
         C("XREF", "m", "position at the last neighbour rebuild", feature="walls|contacts"),
-        C("FEXT", "N", "applied force", feature="external")), "per-particle motion", hot=True),
+        C("FEXT", "N", "applied force", feature="external"),
+        C("E", "J", "energy: (damping work so far, kinetic energy now, friction work of its unbonded "
+          "contacts so far)", feature="energy"),
+        C("E0", "J", "energy stored at step 0 in its bonds (A side), contacts (i side) and walls",
+          feature="energy")), "per-particle motion", hot=True),
     Array("bond_vec", "state", "bond", ("M", "COLS"), "f64", 3, "B", (
         C("N", "-", "normal of the last step"), C("S", "-", "in-plane axis s (t = n x s)"),
         C("F", "N", "force on B"), C("MA", "N m", "moment on A about its centre"),
-        C("MB", "N m", "moment on B about its centre")), "per-bond frame and resultant", hot=True),
+        C("MB", "N m", "moment on B about its centre"),
+        C("E", "J", "energy so far: (released at cracking, friction work of cracked points, 0)",
+          feature="energy")), "per-bond frame and resultant", hot=True),
     Array("point_f", "state", "point", ("M", "P", "COLS"), "f64", 0, "PT", (
         C("U", "m", "accumulated normal approach (compression > 0)"), C("FS", "N", "shear force along s"),
         C("FT", "N", "shear force along t")), "per-point forces", hot=True),
@@ -119,7 +125,8 @@ ARRAYS = (
         C("FORCE", "N", "normal force of the particles on the wall"),
         C("KSUM", "N/m", "summed contact stiffness"), C("TARGET", "N", "servo target force"),
         C("GAIN", "-", "servo gain (0: not servo-driven)"),
-        C("PARTIAL", "N, N/m", "(force, stiffness) of 64 fixed chunks of the wall's list", width=128)),
+        C("PARTIAL", "N, N/m", "(force, stiffness) of 64 fixed chunks of the wall's list", width=128),
+        C("WORK", "J", "work done by the wall on the particles so far", feature="energy")),
           "wall reactions and servo"),
     Array("flags", "state", "scene", ("COLS",), "i32", 0, "FL", tuple(C(n, "-", d) for n, d in (
         ("LOG_COUNT", "crack-log rows used"), ("LOG_OVERFLOW", "a crack found no row"),
@@ -137,7 +144,8 @@ ARRAYS = (
     Array("contact_vec", "state", "contact", ("C", "COLS"), "f64", 3, "CV", (
         C("N", "-", "normal of the last step (0: not touching)"), C("FS", "N", "shear force (global)"),
         C("F", "N", "force on j"), C("MI", "N m", "moment on i"), C("MJ", "N m", "moment on j"),
-        C("K", "N/m, N m", "(k_t, k_theta_i, k_theta_j) of the mass scaling")), "unbonded contacts"),
+        C("K", "N/m, N m", "(k_t, k_theta_i, k_theta_j) of the mass scaling"),
+        C("E", "J", "(friction work of the last step, 0, 0)", feature="energy")), "unbonded contacts"),
     Array("contact_start", "state", "particle", ("N+1",), "i32", 0, None, (),
           "offsets of each particle's pairs (i side)"),
     Array("contact_csr", "state", "particle", ("N+1+2*C",), "i32", 0, None, (),
@@ -175,7 +183,7 @@ def _constants() -> dict:
 
 
 globals().update(_constants())
-assert 2 * WALL_CHUNKS == BY_NAME["wall_load"].columns[-1].width
+assert 2 * WALL_CHUNKS == BY_NAME["wall_load"].columns[-2].width
 LOG_COLS = N_LOG                                     # noqa: F821  (derived above)
 N_PARTICLE_ROWS = N_PARTICLE                         # noqa: F821
 HOT_MODEL = tuple(a.name for a in ARRAYS if a.hot and a.owner == "model")

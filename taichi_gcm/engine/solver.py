@@ -29,6 +29,8 @@ SERIAL_BELOW = 3000  # bond points + particles
 # one compiled ndarray kernel
 FIELDS_FROM = 20_000
 MODE_NAMES = {S.POINT_TENSION: "tension", S.POINT_SHEAR: "shear"}
+_EXTENT = [S.WC_HALF1, S.WC_HALF2]           # wall_const columns of a panel's half extents
+WALL_GROWTH = 0.5   # skins a resized panel may grow past its extent at the last list build
 
 
 class Solver:
@@ -69,11 +71,18 @@ class Solver:
         self.field_layout = field_layout
         self.features = dataclasses.replace(model.features, serial=self.serial, parallel_walls=self.parallel_walls)
         self._model_arrays = dict(model.nd)
+        # walls whose plane position or panel extents the host sets (set_wall_geometry), and
+        # the panel extents their lists were last built with (grown by WALL_GROWTH skins)
+        self._wall_followed = np.zeros(model.n_walls, bool)
+        self._wall_reach = None
         self.rebuilds = 0                    # neighbour-search rebuilds so far
         self.overruns = 0                    # rebuilds that came late (a particle moved > skin)
         if model.contacts or model.n_walls:
             self.rebuild_contacts()
         self._reconstructed = np.zeros(0, CRACK_DTYPE)
+        if self.features.energy:
+            from taichi_gcm.engine.energy import start
+            start(self)                          # what a fresh state stores at step 0
 
     # ------------------------------------------------------------------ stepping
     def step(self, n: int = 1) -> None:
@@ -162,7 +171,7 @@ class Solver:
         cap = max(st.nd["contact_pair"].shape[0], 2 * N)
         old = {k: st.nd[k] for k in ("contact_pair", "contact_vec", "contact_start")}
         while True:
-            new = {k: v for k, v in st.alloc_contacts(N, cap).items()}
+            new = {k: v for k, v in st.alloc_contacts(N, cap, self.features).items()}
             build_contacts(mn["particle_const"], mn["csr"], mn["bond_ab"], mn["contact_const"],
                            grid_f, grid_i, old["contact_pair"], old["contact_vec"], old["contact_start"],
                            m.n_bonds > 0, st.nd["particle"], st.nd["flags"], cell_start, cell_items, count,
@@ -188,15 +197,79 @@ class Solver:
         N, W = m.n_particles, m.n_walls
         cap = max((st.nd["wall_lists"].shape[0] - W - N - 2) // 2, N // 4, 16)
         count = to_nd(np.zeros(W + N + 1, np.int32), ti.i32)
+        wall_const = mn["wall_const"]
+        if self._wall_followed.any():
+            # panels the host resizes get lists for extents grown by WALL_GROWTH skins, so
+            # that they may grow that much before the lists must be rebuilt
+            host = wall_const.to_numpy()
+            ext = host[:, _EXTENT]
+            grow = self._wall_followed[:, None] & (ext > 0)
+            ext[grow] += WALL_GROWTH * m.info["skin"]
+            host[:, _EXTENT] = ext
+            self._wall_reach = ext.copy()
+            wall_const = to_nd(host, ti.f64)
         while True:
             lists = to_nd(np.zeros(W + 1 + N + 1 + 2 * cap, np.int32), ti.i32)
-            build_wall_lists(mn["particle_const"], mn["wall_geom"], mn["wall_const"], mn["contact_const"],
+            build_wall_lists(mn["particle_const"], mn["wall_geom"], wall_const, mn["contact_const"],
                              st.nd["particle"], st.nd["wall"], count, lists)
             total = int(count.to_numpy()[0])
             if total <= cap:
                 break
             cap = 2 * total
         st.nd["wall_lists"] = lists
+
+    # ------------------------------------------------------------------ walls
+    def wall_extents(self) -> np.ndarray:
+        """Half extents (W, 2) [m] of the walls' panels along e1, e2 (<= 0: unbounded):
+        the Model's, or what ``set_wall_geometry`` made them."""
+        return self._model_arrays["wall_const"].to_numpy()[:, _EXTENT]
+
+    def set_wall_geometry(self, walls, positions=None, half1=None, half2=None) -> bool:
+        """Move walls within their planes and resize their panels, at a synchronisation
+        point (between ``step`` calls): ``positions`` (k, 3) [m] become the walls'
+        reference points (State ``wall``, W_X), ``half1``, ``half2`` (k,) [m] their half
+        extents (this solver's own copy of the Model's ``wall_const``: the Model stays
+        as built). The walls' normals, stiffness and servo are unchanged.
+
+        The wall lists stay valid: they are rebuilt at once (with the contacts, whose
+        rebuild reference they share) when a panel grows past the extent its list was
+        built for (its extent then plus ``WALL_GROWTH`` skins) or a wall is now more than
+        half the skin from where it was at the last rebuild (W_XREF, the step kernel's
+        own rule); a panel that shrinks keeps its list (a superset). Returns whether the
+        lists were rebuilt."""
+        walls = np.atleast_1d(np.asarray(walls, np.int64))
+        m, st = self.model, self.state
+        if self._wall_reach is None:                    # lists built for the Model's extents
+            self._wall_reach = self.wall_extents()
+        self._wall_followed[walls] = True
+        nd = self._model_arrays["wall_const"]
+        host = nd.to_numpy()
+        for col, value in ((S.WC_HALF1, half1), (S.WC_HALF2, half2)):
+            if value is not None:
+                host[walls, col] = value
+        if half1 is not None or half2 is not None:
+            fresh = to_nd(host, ti.f64)                 # the Model's array is never written
+            self._model_arrays["wall_const"] = fresh
+        data = st.nd["wall"].to_numpy()
+        if positions is not None:
+            data[walls, S.W_X] = positions
+            st.nd["wall"].from_numpy(data)
+        ext, reach = host[walls][:, _EXTENT], self._wall_reach[walls]
+        grew = np.any((reach > 0) & ((ext <= 0) | (ext > reach)))
+        moved = np.linalg.norm(data[walls, S.W_X] - data[walls, S.W_XREF], axis=1).max(initial=0.0)
+        if grew or moved > 0.5 * m.info["skin"]:
+            self.rebuild_contacts()
+            return True
+        return False
+
+    def wall_geometry(self) -> dict:
+        """What ``set_wall_geometry`` changed, to store with the State in a checkpoint
+        ({} when nothing was set): wall_const (W, COLS), wall_followed (W,) and
+        wall_reach (W, 2), the extents the current lists were built for."""
+        if not self._wall_followed.any():
+            return {}
+        return dict(wall_const=self._model_arrays["wall_const"].to_numpy(),
+                    wall_followed=self._wall_followed.copy(), wall_reach=np.array(self._wall_reach))
 
     def candidate_pairs(self) -> np.ndarray:
         """The current candidate pairs (C,2), i < j, in particle order."""
@@ -305,11 +378,22 @@ class Solver:
         ``approx`` set): part of the run's state, stored by a checkpoint."""
         return self._reconstructed
 
-    def restore(self, state: State, rebuilds: int, overruns: int, reconstructed: np.ndarray) -> None:
-        """Continue from a stored run: its State, counters and rebuilt crack events."""
+    def restore(self, state: State, rebuilds: int, overruns: int, reconstructed: np.ndarray,
+                walls: dict | None = None) -> None:
+        """Continue from a stored run: its State, counters, rebuilt crack events and what
+        ``set_wall_geometry`` had changed (``wall_geometry()``; none: the Model's walls)."""
         self.state = state
         self.rebuilds, self.overruns = int(rebuilds), int(overruns)
         self._reconstructed = np.array(reconstructed, CRACK_DTYPE)
+        if walls:
+            const = np.asarray(walls["wall_const"], np.float64)
+            if const.shape != tuple(self.model.nd["wall_const"].shape):
+                from taichi_gcm.errors import InputError
+                raise InputError(f"stored wall constants of shape {const.shape}, the Model has "
+                                 f"{tuple(self.model.nd['wall_const'].shape)}")
+            self._model_arrays["wall_const"] = to_nd(const, ti.f64)
+            self._wall_followed = np.asarray(walls["wall_followed"], bool).copy()
+            self._wall_reach = np.asarray(walls["wall_reach"], np.float64).copy()
 
     def cracks(self) -> np.ndarray:
         """Every crack so far, a structured array sorted by (step, bond, point)."""
@@ -322,6 +406,12 @@ class Solver:
         rec["x"], rec["n"] = log[:, 4:7], log[:, 7:10]
         rec = np.concatenate([rec, self._reconstructed])
         return rec[np.lexsort((rec["point"], rec["bond"], rec["step"]))]
+
+    def energy(self) -> dict:
+        """The energy budget now [J] and its residual (engine/energy.py; needs
+        ``finalize(energy=True)``)."""
+        from taichi_gcm.engine.energy import budget
+        return budget(self)
 
     def crack_counts(self) -> tuple[int, int]:
         """(tension, shear) cracks so far."""

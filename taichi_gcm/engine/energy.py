@@ -1,0 +1,156 @@
+"""The energy budget of a run: boundary work against what the specimen stores and dissipates.
+
+    W = dE_strain + K + D_damping + D_friction + E_released
+
+* ``W``: the work of the walls on the particles (wall_load WL_WORK, accumulated in the step:
+  each step's reaction times the wall's mid-step travel);
+* ``E_strain``: the elastic energy now stored in intact points, cracked points in
+  compression, unbonded contacts and wall contacts (this module's kernel, from the laws:
+  ``spring_energy`` of each spring's force), minus what was stored at step 0 (particle row
+  P_E0, set when the solver starts a fresh state; genesis leaves contact overlaps);
+* ``K``: kinetic energy with the masses the step used (scaled ones in quasi-static mode);
+* ``D_damping``: work against local damping (``laws.damping_work``, per particle);
+* ``D_friction``: friction work of cracked points (bond_vec B_E) and unbonded contacts;
+* ``E_released``: elastic energy lost by points in the step they crack.
+
+The pairing makes the discrete balance close to round-off plus O(step^2) terms: each
+step's forces are paired with the mid-step velocity (``(v_old + v_new) / 2``), for which
+``m (v_new^2 - v_old^2) / 2`` is exactly the work of the force minus the damping work. The
+accumulators are compiled in only with ``Features.energy`` (``finalize(energy=True)``);
+the stored energies are evaluated here, at a record, never in the step loop. Applied forces
+(``external``) and prescribed-velocity particles do work this budget does not count:
+``budget`` refuses scenes with them.
+"""
+
+import numpy as np
+import taichi as ti
+
+from taichi_gcm.engine import schema as S
+from taichi_gcm.engine.fields import STORAGES, f64, nd_f, nd_f2, nd_i, nd_i2, nd_v3_2, vec2
+from taichi_gcm.engine.laws import spring_energy, unbonded_stiffness, wall_contact, wall_overlap
+
+# columns of the per-particle output of the stored-energy kernel
+E_INTACT, E_CRACKED, E_CONTACTS, E_WALLS = range(4)
+N_STORED = 4
+TERMS = ("boundary_work", "strain_intact", "strain_cracked", "strain_contacts", "strain_walls",
+         "strain_initial", "kinetic", "damping", "friction_points", "friction_contacts", "released")
+
+
+def make_stored(hot):
+    """The stored-energy kernel with the hot arrays annotated by ``hot`` (kernels.make_advance)."""
+
+    @ti.kernel
+    def stored(bond_const: hot.f2, layout: hot.f2, particle_const: hot.f2, csr: hot.i,
+               wall_geom: nd_v3_2, wall_const: nd_f2, contact_const: nd_f, dt: f64, features: ti.template(),
+               particle: hot.v3_2, point_f: hot.f3, point_int: hot.i3, wall: nd_v3_2, contact_pair: nd_i2,
+               contact_vec: nd_v3_2, contact_csr: nd_i, wall_lists: nd_i, out: nd_f2):
+        """Per particle: the elastic energy [J] of its bonds where it is A (intact points;
+        cracked points), of its unbonded contacts where it is i, and of its wall contacts."""
+        n_particles = particle.shape[0]
+        n_walls = wall.shape[0]
+        for i in range(n_particles):
+            intact, cracked, contacts, walls = 0.0, 0.0, 0.0, 0.0
+            if ti.static(features.bonds):
+                for k in range(csr[i], csr[i + 1]):
+                    code = csr[n_particles + 1 + k]
+                    if code & 1 == 0:
+                        e = code >> 1
+                        consts = features.bond_law.load(bond_const, e)
+                        for j in range(layout.shape[0]):
+                            state = point_int[e, j, S.PI_STATE]
+                            _, _, _, _, energy = features.bond_law.point(consts, layout[j, S.LY_W], point_f[e, j, S.PT_U],
+                                                           vec2(point_f[e, j, S.PT_FS], point_f[e, j, S.PT_FT]),
+                                                           0.0, 0.0, dt, state)
+                            if state == S.POINT_INTACT:
+                                intact += energy[2]
+                            else:
+                                cracked += energy[2]
+            if ti.static(features.contacts):
+                ri = particle_const[i, S.PC_R]
+                for k in range(contact_csr[i], contact_csr[i + 1]):
+                    code = contact_csr[n_particles + 1 + k]
+                    if code & 1 == 0:
+                        c = code >> 1
+                        j = contact_pair[c, 1]
+                        rj = particle_const[j, S.PC_R]
+                        ov = ri + rj - (particle[j, S.P_X] - particle[i, S.P_X]).norm()
+                        if ov > 0.0:
+                            kn, ks = unbonded_stiffness(contact_const[S.CC_E], contact_const[S.CC_ETA], ri, rj)
+                            fs_sq = 0.0
+                            if contact_vec[c, S.CV_N].norm_sqr() > 0.0:
+                                fs_sq = contact_vec[c, S.CV_FS].norm_sqr()
+                            contacts += spring_energy(kn * ov, fs_sq, kn, ks)
+            if ti.static(features.walls):
+                x, r = particle[i, S.P_X], particle_const[i, S.PC_R]
+                n_cand = (wall_lists.shape[0] - n_walls - n_particles - 2) // 2
+                base = n_walls + 1 + n_cand
+                for k in range(wall_lists[base + i], wall_lists[base + i + 1]):
+                    w = wall_lists[base + n_particles + 1 + k]
+                    ov = wall_overlap(x, r, wall[w, S.W_X], wall_geom[w, S.WG_N], wall_geom[w, S.WG_E1],
+                                      wall_geom[w, S.WG_E2], wall_const[w, S.WC_HALF1], wall_const[w, S.WC_HALF2])
+                    if ov > 0.0:
+                        fn, kw = wall_contact(ov, wall_const[w, S.WC_KMOD], r)
+                        walls += spring_energy(fn, 0.0, kw, 0.0)
+            out[i, E_INTACT] = intact
+            out[i, E_CRACKED] = cracked
+            out[i, E_CONTACTS] = contacts
+            out[i, E_WALLS] = walls
+
+    return stored
+
+
+STORED = {name: make_stored(hot) for name, hot in STORAGES.items()}
+
+
+def stored_energy(solver) -> np.ndarray:
+    """(N, N_STORED) elastic energy [J] per particle now (columns E_INTACT ... E_WALLS)."""
+    m, st = solver.model, solver.state
+    mn, sn = solver._storage()
+    out = ti.ndarray(f64, shape=(m.n_particles, N_STORED))
+    STORED[solver.storage](mn["bond_const"], mn["layout"], mn["particle_const"], mn["csr"], mn["wall_geom"],
+                           mn["wall_const"], mn["contact_const"], m.dt, solver.features, sn["particle"],
+                           sn["point_f"], sn["point_int"], sn["wall"], sn["contact_pair"], sn["contact_vec"],
+                           sn["contact_csr"], sn["wall_lists"], out)
+    return out.to_numpy()
+
+
+def check_energy(model) -> None:
+    """Refuse a budget this module cannot close: no accumulators, applied forces or
+    prescribed-velocity particles."""
+    from taichi_gcm.errors import InputError
+    if not model.features.energy:
+        raise InputError("energy budget: finalize the Model with energy=True")
+    if model.features.external or np.any(model.host["kind"] != 0):
+        raise InputError("energy budget: applied forces and prescribed-velocity particles do work it does "
+                         "not count; only walls may load the scene")
+
+
+def start(solver) -> None:
+    """Store the energy of a fresh state (step 0) in particle row P_E0."""
+    if solver.state.step != 0:
+        return
+    e0 = stored_energy(solver).sum(axis=1)
+    data = solver.state.nd["particle"].to_numpy()
+    data[:, S.P_E0] = 0.0
+    data[:, S.P_E0, 0] = e0
+    solver.state.nd["particle"].from_numpy(data)
+
+
+def budget(solver) -> dict:
+    """The energy budget now [J] (TERMS) and ``residual = (W - sum) / W`` (NaN while W = 0)."""
+    check_energy(solver.model)
+    m, st = solver.model, solver.state
+    part = st.nd["particle"].to_numpy()[: m.n_particles]
+    bond = st.nd["bond_vec"].to_numpy()[: m.n_bonds, S.B_E] if m.n_bonds else np.zeros((0, 3))
+    work = float(st.nd["wall_load"].to_numpy()[: m.n_walls, S.WL_WORK].sum()) if m.n_walls else 0.0
+    e = stored_energy(solver).sum(axis=0)
+    out = dict(boundary_work=work, strain_intact=float(e[E_INTACT]), strain_cracked=float(e[E_CRACKED]),
+               strain_contacts=float(e[E_CONTACTS]), strain_walls=float(e[E_WALLS]),
+               strain_initial=float(part[:, S.P_E0, 0].sum()), kinetic=float(part[:, S.P_E, 1].sum()),
+               damping=float(part[:, S.P_E, 0].sum()), friction_points=float(bond[:, 1].sum()),
+               friction_contacts=float(part[:, S.P_E, 2].sum()), released=float(bond[:, 0].sum()))
+    accounted = (out["strain_intact"] + out["strain_cracked"] + out["strain_contacts"] + out["strain_walls"]
+                 - out["strain_initial"] + out["kinetic"] + out["damping"] + out["friction_points"]
+                 + out["friction_contacts"] + out["released"])
+    out["residual"] = (work - accounted) / work if work != 0.0 else float("nan")
+    return out
