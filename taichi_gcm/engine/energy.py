@@ -3,7 +3,8 @@
     W = dE_strain + K + D_damping + D_friction + E_released
 
 * ``W``: the work of the walls on the particles (wall_load WL_WORK, accumulated in the step:
-  each step's reaction times the wall's mid-step travel);
+  each step's reaction times the wall's mid-step travel) and of what drives the
+  prescribed-velocity particles (the force they resist times their travel, P_E0);
 * ``E_strain``: the elastic energy now stored in intact points, cracked points in
   compression, unbonded contacts and wall contacts (this module's kernel, from the laws:
   ``spring_energy`` of each spring's force), minus what was stored at step 0 (particle row
@@ -18,8 +19,7 @@ step's forces are paired with the mid-step velocity (``(v_old + v_new) / 2``), f
 ``m (v_new^2 - v_old^2) / 2`` is exactly the work of the force minus the damping work. The
 accumulators are compiled in only with ``Features.energy`` (``finalize(energy=True)``);
 the stored energies are evaluated here, at a record, never in the step loop. Applied forces
-(``external``) and prescribed-velocity particles do work this budget does not count:
-``budget`` refuses scenes with them.
+(``external``) do work this budget does not count: ``budget`` refuses scenes with them.
 """
 
 import numpy as np
@@ -115,14 +115,13 @@ def stored_energy(solver) -> np.ndarray:
 
 
 def check_energy(model) -> None:
-    """Refuse a budget this module cannot close: no accumulators, applied forces or
-    prescribed-velocity particles."""
+    """Refuse a budget this module cannot close: no accumulators, or applied forces."""
     from taichi_gcm.errors import InputError
     if not model.features.energy:
         raise InputError("energy budget: finalize the Model with energy=True")
-    if model.features.external or np.any(model.host["kind"] != 0):
-        raise InputError("energy budget: applied forces and prescribed-velocity particles do work it does "
-                         "not count; only walls may load the scene")
+    if model.features.external:
+        raise InputError("energy budget: applied forces do work it does not count; load the scene "
+                         "with walls or prescribed-velocity particles")
 
 
 def start(solver) -> None:
@@ -131,7 +130,6 @@ def start(solver) -> None:
         return
     e0 = stored_energy(solver).sum(axis=1)
     data = solver.state.nd["particle"].to_numpy()
-    data[:, S.P_E0] = 0.0
     data[:, S.P_E0, 0] = e0
     solver.state.nd["particle"].from_numpy(data)
 
@@ -142,7 +140,18 @@ def budget(solver) -> dict:
     m, st = solver.model, solver.state
     part = st.nd["particle"].to_numpy()[: m.n_particles]
     bond = st.nd["bond_vec"].to_numpy()[: m.n_bonds, S.B_E] if m.n_bonds else np.zeros((0, 3))
-    work = float(st.nd["wall_load"].to_numpy()[: m.n_walls, S.WL_WORK].sum()) if m.n_walls else 0.0
+    dt = m.dt
+    load = st.nd["wall_load"].to_numpy()[: m.n_walls]
+    wall = st.nd["wall"].to_numpy()[: m.n_walls]
+    normal = m.host["wall_n"][: m.n_walls]
+    # the accumulated work pairs each step's forces with the travel to the middle of the
+    # next step; the stored energies are those of the end of the step: add the last half step
+    half = 0.5 * dt * float(np.sum(load[:, S.WL_FORCE] * np.einsum("ij,ij->i", wall[:, S.W_V], normal))) \
+        if m.n_walls else 0.0
+    driven = m.host["kind"] != 0
+    half -= 0.5 * dt * float(np.sum(part[driven, S.P_F] * part[driven, S.P_V]) +
+                             np.sum(part[driven, S.P_M] * part[driven, S.P_W]))
+    work = (float(load[:, S.WL_WORK].sum()) if m.n_walls else 0.0) + float(part[:, S.P_E0, 1].sum()) + half
     e = stored_energy(solver).sum(axis=0)
     out = dict(boundary_work=work, strain_intact=float(e[E_INTACT]), strain_cracked=float(e[E_CRACKED]),
                strain_contacts=float(e[E_CONTACTS]), strain_walls=float(e[E_WALLS]),

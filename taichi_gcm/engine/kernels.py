@@ -302,6 +302,7 @@ def integrate_phase(csr: ti.template(), bond_vec: ti.template(), contact_csr: ti
         v = particle[i, P_V]
         om = particle[i, P_W]
         unresisted = 0
+        damped, kinetic, driven = 0.0, 0.0, 0.0           # energy terms (features.energy)
         if particle_kind[i] == 0:
             mass, inertia = particle_const[i, PC_MASS], particle_const[i, PC_INERTIA]
             if ti.static(features.quasi_static):
@@ -320,9 +321,17 @@ def integrate_phase(csr: ti.template(), bond_vec: ti.template(), contact_csr: ti
             if ti.static(features.energy):
                 damped = damping_work(f, v_old, v, alpha, dt) * ti.cast(mass > 0.0, f64) \
                     + damping_work(m, om_old, om, alpha, dt) * ti.cast(inertia > 0.0, f64)
-                kinetic = 0.5 * (mass * v.norm_sqr() + inertia * om.norm_sqr())
-                prev = particle[i, P_E]
-                particle[i, P_E] = vec3(prev[0] + damped, kinetic, prev[2] + slipped)
+                # at the end of the step (where the record reads the stored energies): the
+                # half-step velocity advanced by this step's force over half a step
+                kinetic = 0.5 * (mass * v.norm_sqr() + inertia * om.norm_sqr() + (f.dot(v) + m.dot(om)) * dt)
+        elif ti.static(features.energy):
+            # a prescribed particle: what drives it does the work of the force it resists
+            driven = -(f.dot(v) + m.dot(om)) * dt
+        if ti.static(features.energy):
+            prev = particle[i, P_E]
+            particle[i, P_E] = vec3(prev[0] + damped, kinetic, prev[2] + slipped)
+            if driven != 0.0:
+                particle[i, P_E0] += vec3(0.0, driven, 0.0)
         x_new = x + v * dt
         bad = 0
         for c in ti.static(range(3)):

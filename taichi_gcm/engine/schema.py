@@ -104,8 +104,8 @@ ARRAYS = (
         C("FEXT", "N", "applied force", feature="external"),
         C("E", "J", "energy: (damping work so far, kinetic energy now, friction work of its unbonded "
           "contacts so far)", feature="energy"),
-        C("E0", "J", "energy stored at step 0 in its bonds (A side), contacts (i side) and walls",
-          feature="energy")), "per-particle motion", hot=True),
+        C("E0", "J", "(energy stored at step 0 in its bonds (A side), contacts (i side) and walls, work "
+          "done so far by what prescribes its motion, 0)", feature="energy")), "per-particle motion", hot=True),
     Array("bond_vec", "state", "bond", ("M", "COLS"), "f64", 3, "B", (
         C("N", "-", "normal of the last step"), C("S", "-", "in-plane axis s (t = n x s)"),
         C("F", "N", "force on B"), C("MA", "N m", "moment on A about its centre"),
