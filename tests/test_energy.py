@@ -101,3 +101,27 @@ def test_energy_needs_its_accumulators():
     sv = make_pair(A1)
     with pytest.raises(InputError, match="energy=True"):
         sv.energy()
+
+
+@pytest.mark.parametrize("cracked_contact", ["bond", "surface"])
+def test_compression_across_gaps_of_a_cracked_gapped_pair(cracked_contact):
+    """A pair bonded 2 um apart (surfaces not touching), cracked in tension, then pushed to
+    half the gap and to twice the gap: the "bond" reading pushes across the gap (share 1,
+    Fn = Kn U), the "surface" reading only beyond it (Fn = Kn (U - gap), share 0)."""
+    from taichi_gcm.engine.energy import compression_across_gaps
+    gap = 2e-6
+    d0 = D0 + gap
+    kn = A1.E_compression * AREA / d0
+    sv = make_pair(A1, d0=d0, cracked_contact=cracked_contact)
+    drive(sv, 2000, [STEP, 0, 0])                      # cracks at 1.34e-6 m
+    assert sv.crack_counts() == (5, 0)
+    drive(sv, 3000, [-STEP, 0, 0])                     # U = gap / 2
+    half = compression_across_gaps(sv)
+    drive(sv, 3000, [-STEP, 0, 0])                     # U = 2 gap
+    beyond = compression_across_gaps(sv)
+    if cracked_contact == "bond":
+        assert half["share"] == 1.0 and half["total_N"] == pytest.approx(kn * gap / 2, rel=1e-6)
+        assert beyond["share"] == 0.0 and beyond["total_N"] == pytest.approx(kn * 2 * gap, rel=1e-6)
+    else:
+        assert half["share"] == 0.0 and half["total_N"] == 0.0
+        assert beyond["share"] == 0.0 and beyond["total_N"] == pytest.approx(kn * gap, rel=1e-6)

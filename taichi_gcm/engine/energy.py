@@ -29,9 +29,12 @@ from taichi_gcm.engine import schema as S
 from taichi_gcm.engine.fields import STORAGES, f64, nd_f, nd_f2, nd_i, nd_i2, nd_v3_2, vec2
 from taichi_gcm.engine.laws import spring_energy, unbonded_stiffness, wall_contact, wall_overlap
 
-# columns of the per-particle output of the stored-energy kernel
-E_INTACT, E_CRACKED, E_CONTACTS, E_WALLS = range(4)
-N_STORED = 4
+# columns of the per-particle output of the stored-energy kernel: elastic energy [J] of
+# intact points, cracked points, unbonded contacts, wall contacts; compressive point force
+# [N] of all points, and of cracked points whose particle surfaces are apart there (U below
+# the pair's initial gap: the force the "bond" reading carries across empty space)
+E_INTACT, E_CRACKED, E_CONTACTS, E_WALLS, FN_ALL, FN_GAP = range(6)
+N_STORED = 6
 TERMS = ("boundary_work", "strain_intact", "strain_cracked", "strain_contacts", "strain_walls",
          "strain_initial", "kinetic", "damping", "friction_points", "friction_contacts", "released")
 
@@ -43,13 +46,15 @@ def make_stored(hot):
     def stored(bond_const: hot.f2, layout: hot.f2, particle_const: hot.f2, csr: hot.i,
                wall_geom: nd_v3_2, wall_const: nd_f2, contact_const: nd_f, dt: f64, features: ti.template(),
                particle: hot.v3_2, point_f: hot.f3, point_int: hot.i3, wall: nd_v3_2, contact_pair: nd_i2,
-               contact_vec: nd_v3_2, contact_csr: nd_i, wall_lists: nd_i, out: nd_f2):
+               contact_vec: nd_v3_2, contact_csr: nd_i, wall_lists: nd_i, gaps: nd_f, out: nd_f2):
         """Per particle: the elastic energy [J] of its bonds where it is A (intact points;
-        cracked points), of its unbonded contacts where it is i, and of its wall contacts."""
+        cracked points), of its unbonded contacts where it is i, and of its wall contacts;
+        the compressive force of its bonds' points (all; cracked ones with ``U < gaps[e]``,
+        the bond's initial surface gap)."""
         n_particles = particle.shape[0]
         n_walls = wall.shape[0]
         for i in range(n_particles):
-            intact, cracked, contacts, walls = 0.0, 0.0, 0.0, 0.0
+            intact, cracked, contacts, walls, fn_all, fn_gap = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
             if ti.static(features.bonds):
                 for k in range(csr[i], csr[i + 1]):
                     code = csr[n_particles + 1 + k]
@@ -58,13 +63,17 @@ def make_stored(hot):
                         consts = features.bond_law.load(bond_const, e)
                         for j in range(layout.shape[0]):
                             state = point_int[e, j, S.PI_STATE]
-                            _, _, _, _, energy = features.bond_law.point(consts, layout[j, S.LY_W], point_f[e, j, S.PT_U],
-                                                           vec2(point_f[e, j, S.PT_FS], point_f[e, j, S.PT_FT]),
-                                                           0.0, 0.0, dt, state)
+                            U = point_f[e, j, S.PT_U]
+                            fn, _, _, _, energy = features.bond_law.point(consts, layout[j, S.LY_W], U,
+                                                            vec2(point_f[e, j, S.PT_FS], point_f[e, j, S.PT_FT]),
+                                                            0.0, 0.0, dt, state)
+                            fn_all += ti.max(fn, 0.0)
                             if state == S.POINT_INTACT:
                                 intact += energy[2]
                             else:
                                 cracked += energy[2]
+                                if U < gaps[e]:
+                                    fn_gap += ti.max(fn, 0.0)
             if ti.static(features.contacts):
                 ri = particle_const[i, S.PC_R]
                 for k in range(contact_csr[i], contact_csr[i + 1]):
@@ -95,6 +104,8 @@ def make_stored(hot):
             out[i, E_CRACKED] = cracked
             out[i, E_CONTACTS] = contacts
             out[i, E_WALLS] = walls
+            out[i, FN_ALL] = fn_all
+            out[i, FN_GAP] = fn_gap
 
     return stored
 
@@ -103,15 +114,29 @@ STORED = {name: make_stored(hot) for name, hot in STORAGES.items()}
 
 
 def stored_energy(solver) -> np.ndarray:
-    """(N, N_STORED) elastic energy [J] per particle now (columns E_INTACT ... E_WALLS)."""
+    """(N, N_STORED) per particle now: elastic energies [J] (E_INTACT ... E_WALLS) and
+    compressive point forces [N] (FN_ALL, FN_GAP)."""
     m, st = solver.model, solver.state
     mn, sn = solver._storage()
     out = ti.ndarray(f64, shape=(m.n_particles, N_STORED))
+    gaps = ti.ndarray(f64, shape=(max(m.n_bonds, 1),))
+    if m.n_bonds:
+        gaps.from_numpy(np.ascontiguousarray(m.host["bond_const"][:, S.BC_GAP]))
     STORED[solver.storage](mn["bond_const"], mn["layout"], mn["particle_const"], mn["csr"], mn["wall_geom"],
                            mn["wall_const"], mn["contact_const"], m.dt, solver.features, sn["particle"],
                            sn["point_f"], sn["point_int"], sn["wall"], sn["contact_pair"], sn["contact_vec"],
-                           sn["contact_csr"], sn["wall_lists"], out)
+                           sn["contact_csr"], sn["wall_lists"], gaps, out)
     return out.to_numpy()
+
+
+def compression_across_gaps(solver) -> dict:
+    """The share of all compressive point force now carried by cracked points whose particle
+    surfaces are apart (``U`` below the pair's initial gap): with ``cracked_contact = "bond"``
+    the force pushed across empty space (SPEC §2); 0 with ``"surface"`` by construction.
+    Returns dict(share, force_N, total_N)."""
+    s = stored_energy(solver).sum(axis=0)
+    total, gap = float(s[FN_ALL]), float(s[FN_GAP])
+    return dict(share=gap / total if total > 0 else 0.0, force_N=gap, total_N=total)
 
 
 def check_energy(model) -> None:
@@ -152,7 +177,7 @@ def budget(solver) -> dict:
     half -= 0.5 * dt * float(np.sum(part[driven, S.P_F] * part[driven, S.P_V]) +
                              np.sum(part[driven, S.P_M] * part[driven, S.P_W]))
     work = (float(load[:, S.WL_WORK].sum()) if m.n_walls else 0.0) + float(part[:, S.P_E0, 1].sum()) + half
-    e = stored_energy(solver).sum(axis=0)
+    e = stored_energy(solver)[:, :FN_ALL].sum(axis=0)
     out = dict(boundary_work=work, strain_intact=float(e[E_INTACT]), strain_cracked=float(e[E_CRACKED]),
                strain_contacts=float(e[E_CONTACTS]), strain_walls=float(e[E_WALLS]),
                strain_initial=float(part[:, S.P_E0, 0].sum()), kinetic=float(part[:, S.P_E, 1].sum()),

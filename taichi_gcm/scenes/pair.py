@@ -15,14 +15,16 @@ from taichi_gcm.engine.solver import Solver
 
 
 def make_pair(material: Material, layout="gcm5", radius_a=1e-3, radius_b=1e-3, d0=None,
-              free_b=False, mode=QUASI_STATIC, seed=0, sync_every=200, **finalize) -> Solver:
+              free_b=False, mode=QUASI_STATIC, seed=0, sync_every=200, cracked_contact="bond",
+              **finalize) -> Solver:
     """A Solver over two bonded spheres (A at the origin, B at (d0, 0, 0)); A is
-    prescribed, B too unless ``free_b``; ``finalize`` goes to ModelBuilder.finalize."""
+    prescribed, B too unless ``free_b``; ``cracked_contact`` goes to add_bonds,
+    ``finalize`` to ModelBuilder.finalize."""
     d0 = radius_a + radius_b if d0 is None else d0
     builder = ModelBuilder()
     builder.add_particles([[0.0, 0.0, 0.0], [d0, 0.0, 0.0]], [radius_a, radius_b],
                           kind=[1, 0 if free_b else 1])
-    builder.add_bonds([[0, 1]], material, layout=layout, seed=seed)
+    builder.add_bonds([[0, 1]], material, layout=layout, seed=seed, cracked_contact=cracked_contact)
     return Solver(builder.finalize(mode=mode, **finalize), sync_every=sync_every)
 
 
