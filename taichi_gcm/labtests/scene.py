@@ -42,6 +42,7 @@ class SceneSettings:
     seed            : seed of the bonds' in-plane axes
     cracked_contact : where a cracked point of a gapped pair pushes again, "bond" or
                       "surface" (SPEC §2, engine.laws.CRACKED_CONTACTS)
+    energy          : compile in the energy budget (engine/energy.py)
     """
 
     layout: str = "gcm5"
@@ -53,6 +54,7 @@ class SceneSettings:
     contacts: bool = True
     seed: int = 0
     cracked_contact: str = "bond"
+    energy: bool = False
 
 
 @dataclass
@@ -103,7 +105,7 @@ def build_scene(test: str | LabTest, x, r, edges, geometry: dict, material: Mate
         n_s, n_l = settings.membrane_sectors, settings.membrane_levels
         shape = dict(panel_level=np.repeat(np.arange(n_l), n_s), membrane_sectors=n_s, membrane_levels=n_l)
     model = b.finalize(mode=settings.mode, alpha=settings.alpha, servo=lab.membrane,
-                       contacts=settings.contacts)
+                       contacts=settings.contacts, energy=settings.energy)
     return LabScene(test=lab.name, model=model, bottom=bottom, top=top, membrane=np.array(membrane, int),
                     panel_area=np.array(areas), geometry=dict(geometry), height0=z_high - z_low,
                     info=info, **shape)
