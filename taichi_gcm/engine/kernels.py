@@ -152,7 +152,8 @@ def bond_phase(bond_ab: ti.template(), bond_const: ti.template(), layout: ti.tem
                 acc += part
                 lost += energy
         if ti.static(features.energy):
-            bond_vec[e, B_E] += vec3(lost[0], lost[1], 0.0)
+            if lost[0] != 0.0 or lost[1] != 0.0:               # most bonds, most steps: nothing
+                bond_vec[e, B_E] += vec3(lost[0], lost[1], 0.0)
         sum_fn, sum_fss, sum_fst, sum_bfn, sum_afn, sum_twist = acc[0], acc[1], acc[2], acc[3], acc[4], acc[5]
         F = sum_fn * n + sum_fss * s + sum_fst * t               # eq. 13-14, on B
         Mc = sum_bfn * s - sum_afn * t + sum_twist * n          # sum_j r_j x F_j

@@ -174,13 +174,14 @@ def _gcm_point(c, w: f64, U: f64, fs_old: vec2, vs: f64, vt: f64, dt: f64, state
     if ti.static(surface):
         gap = c[6]
     Fn, fs_new, state_new, cracked = point_law(U, fs, state, kn_j, w * c[3], w * c[4], c[5], gap, surface)
-    stored = spring_energy(Fn, fs_new.norm_sqr(), kn_j, ks_j)
-    trial = spring_energy(kn_j * U, fs.norm_sqr(), kn_j, ks_j)
     released, slipped = 0.0, 0.0
-    if cracked:
-        released = trial - stored
+    if cracked:                                    # rare: the divisions only where needed
+        released = spring_energy(kn_j * U, fs.norm_sqr(), kn_j, ks_j) - spring_energy(Fn, fs_new.norm_sqr(), kn_j, ks_j)
     elif state != S.POINT_INTACT:
-        slipped = spring_energy(0.0, fs.norm_sqr() - fs_new.norm_sqr(), kn_j, ks_j)
+        lost = fs.norm_sqr() - fs_new.norm_sqr()
+        if lost > 0.0:                             # it slid
+            slipped = spring_energy(0.0, lost, kn_j, ks_j)
+    stored = spring_energy(Fn, fs_new.norm_sqr(), kn_j, ks_j)     # dropped where unused (the step)
     return Fn, fs_new, state_new, cracked, vec3(released, slipped, stored)
 
 
