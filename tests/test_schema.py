@@ -20,7 +20,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_column_constants_are_the_kernels_layout():
-    assert (S.BC_KN, S.BC_KTH_B, S.BC_GAP, S.N_BOND_CONST) == (0, 9, 10, 11)
+    assert (S.BC_KN, S.BC_KTH_B, S.BC_GAP, S.BC_WC1, S.BC_FNC, S.N_BOND_CONST) == (0, 9, 10, 11, 13, 14)
+    assert (S.PT_U, S.PT_FT, S.PT_D, S.PT_WP, S.N_POINT_F) == (0, 2, 3, 4, 5)
     assert (S.P_X, S.P_XREF, S.P_FEXT, S.P_E, S.P_E0, S.N_PARTICLE) == (0, 5, 6, 7, 8, 9)
     assert (S.WL_PARTIAL, S.WL_WORK, S.N_WALL_LOAD, 2 * S.WALL_CHUNKS) == (4, 132, 133, 128)
     assert (S.B_E, S.N_BOND_VEC, S.CV_E, S.N_CONTACT_VEC) == (5, 6, 6, 7)
@@ -29,14 +30,16 @@ def test_column_constants_are_the_kernels_layout():
     assert S.HOT_STATE == ("particle", "bond_vec", "point_f", "point_int")
 
 
-@pytest.mark.parametrize("extras", [{}, dict(contacts=True, external_forces=True, servo=True), "surface"])
+@pytest.mark.parametrize("extras", [{}, dict(contacts=True, external_forces=True, servo=True), "surface",
+                                    "softening"])
 def test_every_array_is_allocated_as_declared(extras):
     x, r, edges = lattice_cube(3, seed=2)
     b = ModelBuilder()
     b.add_particles(x, r)
-    surface = extras == "surface"
-    extras = {} if surface else extras
-    b.add_bonds(edges, parameter_set("GCM-A2"), layout="gcm5", cracked_contact="surface" if surface else "bond")
+    surface, softening = extras == "surface", extras == "softening"
+    extras = {} if surface or softening else extras
+    material = parameter_set("GCM-A2").with_(G_f1=100.0) if softening else parameter_set("GCM-A2")
+    b.add_bonds(edges, material, layout="gcm5", cracked_contact="surface" if surface else "bond")
     if extras:
         b.add_wall((0, 0, -1e-3), (0, 0, 1))
     m = b.finalize(**extras)
@@ -56,10 +59,11 @@ def test_every_array_is_allocated_as_declared(extras):
         nd = m.nd[name] if name in m.nd else st.nd[name]
         assert tuple(nd.shape) == S.shape(name, sizes, m.features), name
     assert st.nd["particle"].shape[1] == (S.P_FEXT + 1 if extras else S.P_XREF)
-    law = "gcm-bilinear-surface" if surface else "gcm-bilinear"
+    law = "gcm-bilinear-surface" if surface else "gcm-softening-bilinear" if softening else "gcm-bilinear"
     assert sv.features.bond_law.name == law and sv.features.serial and sv.features.bilinear
     assert m.features.as_dict()["bond_law"] == law
-    assert m.nd["bond_const"].shape[1] == (S.N_BOND_CONST if surface else S.BC_GAP)
+    assert m.nd["bond_const"].shape[1] == (S.BC_WC1 if surface else S.BC_FNC if softening else S.BC_GAP)
+    assert st.nd["point_f"].shape[2] == (S.N_POINT_F if softening else S.PT_D)
 
 
 def test_docs_table_is_the_schema():

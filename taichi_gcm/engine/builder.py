@@ -3,6 +3,9 @@
 Bond constants come from the material's bond law (laws.BondLaw.constants: eq. 19-20 and
 the eq. 18 mass-scaling stiffnesses, summed per particle at finalize in CSR order so the
 integrator adds only contacts and walls per step). The arrays are those of schema.py.
+Partial bonding (``Material.slit_fraction``): the points that start unbonded are drawn at
+finalize from each bond set's seed (``slit_points``) and become the State's initial point
+states (Model.host ``point_state0``).
 """
 from __future__ import annotations
 
@@ -160,7 +163,7 @@ class ModelBuilder:
         x = np.concatenate(self._x); r = np.concatenate(self._r)
         kind = np.concatenate(self._kind); v0 = np.concatenate(self._v)
         N = len(x)
-        bonds, const, n0, s0, lay, layout_name, material = self._bond_arrays(x, r)
+        bonds, const, n0, s0, lay, layout_name, material, slits = self._bond_arrays(x, r)
         M, P = len(bonds), len(lay)
         density = material.density if material is not None else 2650.0
         mass = density * 4.0 / 3.0 * np.pi * r ** 3
@@ -206,7 +209,7 @@ class ModelBuilder:
                     layout=lay, incidence=incidence, incidence_start=start, mass=mass, inertia=inertia,
                     wall_x=stack("x"), wall_n=stack("n"), wall_v=stack("v"), wall_e1=stack("e1"),
                     wall_e2=stack("e2"), wall_const=wall_const,
-                    wall_kind=np.array([w["kind"] for w in walls], np.int32))
+                    wall_kind=np.array([w["kind"] for w in walls], np.int32), point_state0=slits)
         features = Features(n_points=P, bond_law=bond_law_for(material, self._cracked_contact),
                             quasi_static=mode == QUASI_STATIC,
                             bonds=M > 0, walls=W > 0, external=bool(external_forces), servo=bool(servo),
@@ -240,8 +243,8 @@ class ModelBuilder:
         if not self._bond_sets:
             lay = parse_layout("pcm")
             return (np.zeros((0, 2), np.int64), np.zeros((0, K.N_BOND_CONST)), np.zeros((1, 3)),
-                    np.zeros((1, 3)), lay, "pcm", None)
-        all_pairs, consts, ns, ss = [], [], [], []
+                    np.zeros((1, 3)), lay, "pcm", None, np.zeros((0, len(lay)), np.int32))
+        all_pairs, consts, ns, ss, slits = [], [], [], [], []
         material = self._bond_sets[0][1]
         for pairs, mat, lay, name, seed in self._bond_sets:
             if len(pairs) == 0:
@@ -263,12 +266,30 @@ class ModelBuilder:
             c = bond_law_for(mat).constants(mat, r[a], r[b], d0, lay)
             all_pairs.append(pairs); consts.append(c); ns.append(n)
             ss.append(perpendicular_axes(n, np.random.default_rng(seed)))
+            slits.append(slit_points(len(pairs), len(lay), mat.slit_fraction, seed))
         bonds = np.concatenate(all_pairs)
         key = np.minimum(bonds[:, 0], bonds[:, 1]) * N + np.maximum(bonds[:, 0], bonds[:, 1])
         if len(np.unique(key)) != len(key):
             raise InputError("duplicate bond: a pair of particles is bonded twice")
         lay, name = self._bond_sets[0][2], self._bond_sets[0][3]
-        return bonds, np.concatenate(consts), np.concatenate(ns), np.concatenate(ss), lay, name, material
+        return (bonds, np.concatenate(consts), np.concatenate(ns), np.concatenate(ss), lay, name, material,
+                np.concatenate(slits))
+
+
+# the random stream of the slits, apart from the in-plane axes' (same seed, another stream)
+SLIT_STREAM = 17
+
+
+def slit_points(n_bonds: int, n_points: int, fraction: float, seed: int) -> np.ndarray:
+    """Initial point states (n_bonds, n_points) int32 of partial bonding: each local point
+    independently unbonded (schema.POINT_SLIT) with probability ``fraction``, drawn from
+    ``seed`` (the scene's) on a stream of its own; all POINT_INTACT for ``fraction = 0``
+    (no draw at all: the brittle scenes are untouched)."""
+    states = np.full((n_bonds, n_points), K.POINT_INTACT, np.int32)
+    if fraction > 0:
+        draw = np.random.default_rng((int(seed), SLIT_STREAM)).random((n_bonds, n_points))
+        states[draw < fraction] = K.POINT_SLIT
+    return states
 
 
 def bond_stiffness_sums(const, incidence, start):

@@ -39,6 +39,28 @@ TERMS = ("boundary_work", "strain_intact", "strain_cracked", "strain_contacts", 
          "strain_initial", "kinetic", "damping", "friction_points", "friction_contacts", "released")
 
 
+@ti.func
+def _point_energy(law: ti.template(), consts, w, U, e, j, dt, state, point_f: ti.template()):
+    fn, _, _, _, energy = law.point(consts, w, U, vec2(point_f[e, j, S.PT_FS], point_f[e, j, S.PT_FT]), 0.0, 0.0,
+                                    dt, state)
+    return fn, energy
+
+
+@ti.func
+def _point_energy_history(law: ti.template(), consts, w, U, e, j, dt, state, point_f: ti.template()):
+    fn, _, _, _, energy, _ = law.point(consts, w, U, vec2(point_f[e, j, S.PT_FS], point_f[e, j, S.PT_FT]), 0.0,
+                                       0.0, dt, state, vec2(point_f[e, j, S.PT_D], point_f[e, j, S.PT_WP]))
+    return fn, energy
+
+
+@ti.func
+def point_energy(law: ti.template(), consts, w, U, e, j, dt, state, point_f: ti.template()):
+    """(normal force [N], energy terms [J]) of point j of bond e as it stands (no motion),
+    with its history where the law has one (laws.BondLaw.history)."""
+    return ti.static(_point_energy_history if law.history else _point_energy)(law, consts, w, U, e, j, dt, state,
+                                                                              point_f)
+
+
 def make_stored(hot):
     """The stored-energy kernel with the hot arrays annotated by ``hot`` (kernels.make_advance)."""
 
@@ -64,9 +86,8 @@ def make_stored(hot):
                         for j in range(layout.shape[0]):
                             state = point_int[e, j, S.PI_STATE]
                             U = point_f[e, j, S.PT_U]
-                            fn, _, _, _, energy = features.bond_law.point(consts, layout[j, S.LY_W], U,
-                                                            vec2(point_f[e, j, S.PT_FS], point_f[e, j, S.PT_FT]),
-                                                            0.0, 0.0, dt, state)
+                            fn, energy = point_energy(features.bond_law, consts, layout[j, S.LY_W], U, e, j, dt,
+                                                      state, point_f)
                             fn_all += ti.max(fn, 0.0)
                             if state == S.POINT_INTACT:
                                 intact += energy[2]

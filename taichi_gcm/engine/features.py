@@ -17,7 +17,8 @@ from taichi_gcm.engine.laws import GCM, BondLaw
 class Features:
     """n_points : local points per bond (the point loop is unrolled up to 8)
     bond_law     : the bond's law (laws.BondLaw; ``gcm-bilinear`` for two moduli, ``-surface``
-                   where cracked points push once the surfaces touch)
+                   where cracked points push once the surfaces touch, ``gcm-softening...`` the
+                   softening law with its point history, ``-cap`` its compressive cap)
     quasi_static : scaled masses (eq. 17-18) instead of real ones
     bonds, walls, external, servo, contacts : the scene has bonds / walls / applied forces /
                    servo-driven walls / unbonded contacts
@@ -53,6 +54,16 @@ class Features:
     def surface_contact(self) -> bool:
         """Cracked points of gapped pairs push once the surfaces touch (laws.CRACKED_CONTACTS)."""
         return self.bond_law.cracked_contact == "surface"
+
+    @property
+    def softening(self) -> bool:
+        """The bond law carries a point history (point_f PT_D, PT_WP; laws.BondLaw.history)."""
+        return self.bond_law.history
+
+    @property
+    def compressive_cap(self) -> bool:
+        """The friction term of the intact points' shear strength is capped (bond_const BC_FNC)."""
+        return "cap" in self.bond_law.name.split("-")
 
     def as_dict(self) -> dict:
         """JSON-able: the law by name."""

@@ -43,6 +43,29 @@ BOND_TURN_COS = 0.5
 
 
 @ti.func
+def law_point(e, j, consts, wj, U, vs, vt, dt, law: ti.template(), point_f: ti.template(), point_int: ti.template()):
+    """The bond ``law``'s point (laws.BondLaw.point) at point j of bond e."""
+    return law.point(consts, wj, U, vec2(point_f[e, j, PT_FS], point_f[e, j, PT_FT]),
+                     vs, vt, dt, point_int[e, j, PI_STATE])
+
+
+@ti.func
+def law_point_history(e, j, consts, wj, U, vs, vt, dt, law: ti.template(), point_f: ti.template(),
+                      point_int: ti.template()):
+    """``law_point`` of a law with a point history (laws.BondLaw.history): it reads and
+    writes back point_f (PT_D, PT_WP), the columns only its scenes allocate."""
+    Fn, fs, state, cracked, energy, h = law.point(consts, wj, U, vec2(point_f[e, j, PT_FS], point_f[e, j, PT_FT]),
+                                                  vs, vt, dt, point_int[e, j, PI_STATE],
+                                                  vec2(point_f[e, j, PT_D], point_f[e, j, PT_WP]))
+    point_f[e, j, PT_D] = h[0]
+    point_f[e, j, PT_WP] = h[1]
+    return Fn, fs, state, cracked, energy
+
+
+LAW_POINT = {False: law_point, True: law_point_history}          # by BondLaw.history, under ti.static
+
+
+@ti.func
 def bond_point(e, j, layout: ti.template(), R, c0n, c0s, c0t, csn, cst, ctn, cts, n, s, t, x0,
                dt, step, consts, law: ti.template(), point_f: ti.template(), point_int: ti.template(),
                flags: ti.template(), log: ti.template()):
@@ -59,8 +82,8 @@ def bond_point(e, j, layout: ti.template(), R, c0n, c0s, c0t, csn, cst, ctn, cts
     vs = c0s + pb * cts
     vt = c0t + pa * cst
     U = point_f[e, j, PT_U] - vn * dt                           # approach > 0
-    Fn, fs, state, cracked, energy = law.point(consts, wj, U, vec2(point_f[e, j, PT_FS], point_f[e, j, PT_FT]),
-                                               vs, vt, dt, point_int[e, j, PI_STATE])
+    Fn, fs, state, cracked, energy = ti.static(LAW_POINT[law.history])(e, j, consts, wj, U, vs, vt, dt, law,
+                                                                       point_f, point_int)
     point_f[e, j, PT_U] = U
     point_f[e, j, PT_FS] = fs[0]
     point_f[e, j, PT_FT] = fs[1]

@@ -9,7 +9,8 @@ signs and units as SPEC §1: compression positive, SI.
 * bond: ``point_law`` (Figure 2) and the ``BondLaw`` records (``GCM``, ``GCM_BILINEAR``):
   constant columns, ``Material -> constants`` (eq. 19-20, eq. 18 stiffness sums), the
   point's normal stiffness, closed forms; chosen by ``bond_law_for(material)`` and
-  compiled in through ``Features.bond_law``;
+  compiled in through ``Features.bond_law``; the softening records (``SOFTENING_LAWS``, the
+  point law of softening.py with its point history and optional compressive cap);
 * unbonded contact: ``unbonded_stiffness`` (eq. 19 with ``d0 = R_A + R_B``; genesis'
   NumPy twin is packing.contact_stiffness, which says why) and ``unbonded_force`` (no
   tension, Coulomb);
@@ -28,6 +29,7 @@ import taichi as ti
 
 from taichi_gcm.engine import schema as S
 from taichi_gcm.engine.fields import f64, vec2, vec3
+from taichi_gcm.engine.softening import softening_point_law
 
 PI = 3.141592653589793
 
@@ -261,7 +263,13 @@ class BondLaw:
     stored shear force ``fs_old`` [N] and shear velocity ``(vs, vt)`` in the bond frame;
     and its closed forms. Adding a law: a record here (and its columns in schema.py if
     it needs others), plus its tests. ``cracked_contact`` says where its cracked points
-    push again (``CRACKED_CONTACTS``, SPEC §2)."""
+    push again (``CRACKED_CONTACTS``, SPEC §2).
+
+    ``history``: the law carries a per-point history, point_f ``(PT_D, PT_WP)`` (allocated only
+    where ``Features.softening``): its ``point`` then takes it as a ninth argument ``h`` (vec2)
+    and returns it, updated, as a sixth result, ``(Fn, Fs, state, cracked_now, energy, h)``;
+    the callers (kernels.bond_point, energy's stored-energy kernel) choose the call form under
+    ``ti.static``, so the laws without history compile as before."""
 
     name: str
     columns: tuple
@@ -270,6 +278,7 @@ class BondLaw:
     point: Callable
     closed_forms: Callable
     cracked_contact: str = "bond"
+    history: bool = False
 
 
 CRACKED_CONTACTS = S.CRACKED_CONTACTS
@@ -280,15 +289,95 @@ GCM_SURFACE = BondLaw("gcm-surface", _GCM_COLUMNS, gcm_constants, gcm_surface_lo
                       gcm_closed_forms, cracked_contact="surface")
 GCM_BILINEAR_SURFACE = BondLaw("gcm-bilinear-surface", _GCM_COLUMNS, gcm_constants, gcm_surface_load,
                                gcm_bilinear_surface_point, gcm_closed_forms, cracked_contact="surface")
-BOND_LAWS = {law.name: law for law in (GCM, GCM_BILINEAR, GCM_SURFACE, GCM_BILINEAR_SURFACE)}
+
+
+# ---------------------------------------------------------------------- softening bond (issue 17)
+@ti.func
+def _softening_load(bond_const: ti.template(), e, surface: ti.template(), cap: ti.template()):
+    """Bond e's constants of the softening law: ``gcm_load``'s six, the gap (0 without
+    ``surface``), the critical opening and slip [m], the compressive cap [N] (0 without ``cap``)."""
+    gap, fnc = 0.0, 0.0
+    if ti.static(surface):
+        gap = bond_const[e, S.BC_GAP]
+    if ti.static(cap):
+        fnc = bond_const[e, S.BC_FNC]
+    return ti.Vector([bond_const[e, S.BC_KN], bond_const[e, S.BC_KN_T], bond_const[e, S.BC_KS],
+                      bond_const[e, S.BC_FNT], bond_const[e, S.BC_FS], bond_const[e, S.BC_MU], gap,
+                      bond_const[e, S.BC_WC1], bond_const[e, S.BC_WC2], fnc], f64)
+
+
+@ti.func
+def _softening_point(c, w: f64, U: f64, fs_old: vec2, vs: f64, vt: f64, dt: f64, state: ti.i32, h: vec2,
+                     normal_stiffness: ti.template(), surface: ti.template(), cap: ti.template()):
+    """``_gcm_point`` with the softening point law (softening.py) and the point history ``h``
+    (D, w_p): (Fn, Fs, state, cracked_now, energy, h)."""
+    kn_j = normal_stiffness(U, w, c[0], c[1])
+    ks_j = w * c[2]
+    fs = fs_old - (ks_j * dt) * vec2(vs, vt)
+    Fn, fs_new, state_new, cracked, h_new, lost = softening_point_law(
+        U, fs, state, h, kn_j, ks_j, w * c[3], w * c[4], c[5], c[7], c[8], w * c[9], c[6], surface, cap)
+    return Fn, fs_new, state_new, cracked, vec3(lost[0], lost[1], spring_energy(Fn, fs_new.norm_sqr(), kn_j, ks_j)), h_new
+
+
+def softening_constants(material, r_a, r_b, d0, layout) -> np.ndarray:
+    """``gcm_constants`` and the softening law's: ``w_c1 = 2 G_f1 / sigma_t``,
+    ``w_c2 = 2 G_f2 / tau`` [m], ``Fnc = sigma_c pi Rb^2`` [N] (with a cap)."""
+    c = gcm_constants(material, r_a, r_b, d0, layout)
+    c[:, S.BC_WC1] = 2.0 * material.G_f1 / material.sigma_t
+    c[:, S.BC_WC2] = 2.0 * material.G_f2 / material.tau
+    if material.sigma_c is not None:
+        c[:, S.BC_FNC] = material.sigma_c * np.pi * np.minimum(r_a, r_b) ** 2
+    return c
+
+
+def softening_closed_forms(material, rb: float, d0: float, layout) -> dict:
+    """``gcm_closed_forms`` and, for the whole bond (a point: times ``w_j``), the fracture
+    energies ``G_f pi Rb^2`` [J], the critical opening and slip [m], and the elastic energy
+    at strength [J] above which a fracture energy softens (below it the point is brittle)."""
+    out = gcm_closed_forms(material, rb, d0, layout)
+    area = math.pi * rb ** 2
+    kn_t = material.E_tension * area / d0
+    out.update(energy_I=material.G_f1 * area, energy_II=material.G_f2 * area,
+               critical_opening=2.0 * material.G_f1 / material.sigma_t,
+               critical_slip=2.0 * material.G_f2 / material.tau,
+               brittle_energy_I=0.5 * out["tension"] ** 2 / kn_t,
+               brittle_energy_II=0.5 * out["shear_strength"] ** 2 / out["shear"],
+               compressive_cap=None if material.sigma_c is None else material.sigma_c * area)
+    return out
+
+
+def _softening_law(bilinear: bool, surface: bool, cap: bool) -> BondLaw:
+    stiffness = normal_stiffness_bilinear if bilinear else normal_stiffness_linear
+
+    @ti.func
+    def load(bond_const: ti.template(), e):
+        return _softening_load(bond_const, e, surface, cap)
+
+    @ti.func
+    def point(c, w: f64, U: f64, fs_old: vec2, vs: f64, vt: f64, dt: f64, state: ti.i32, h: vec2):
+        return _softening_point(c, w, U, fs_old, vs, vt, dt, state, h, stiffness, surface, cap)
+
+    name = "gcm-softening" + "-bilinear" * bilinear + "-surface" * surface + "-cap" * cap
+    return BondLaw(name, _GCM_COLUMNS, softening_constants, load, point, softening_closed_forms,
+                   cracked_contact="surface" if surface else "bond", history=True)
+
+
+# (bilinear, surface, cap) -> record
+SOFTENING_LAWS = {(b, s, c): _softening_law(b, s, c) for b in (False, True) for s in (False, True) for c in (False, True)}
+BOND_LAWS = {law.name: law for law in (GCM, GCM_BILINEAR, GCM_SURFACE, GCM_BILINEAR_SURFACE,
+                                       *SOFTENING_LAWS.values())}
 
 
 def bond_law_for(material, cracked_contact: str = "bond") -> BondLaw:
     """The law of a material: bilinear when its tension and compression moduli differ;
+    the softening law where it has a fracture energy or a compressive cap
+    (``Material.softening``: G_f1 = G_f2 = 0 without a cap is the brittle law, bit for bit);
     ``cracked_contact`` one of CRACKED_CONTACTS."""
     if cracked_contact not in CRACKED_CONTACTS:
         raise ValueError(f"cracked_contact must be one of {', '.join(CRACKED_CONTACTS)}, got {cracked_contact!r}")
     bilinear = material is not None and material.bilinear
+    if material is not None and material.softening:
+        return SOFTENING_LAWS[(bilinear, cracked_contact == "surface", material.sigma_c is not None)]
     if cracked_contact == "surface":
         return GCM_BILINEAR_SURFACE if bilinear else GCM_SURFACE
     return GCM_BILINEAR if bilinear else GCM

@@ -5,6 +5,9 @@ place their numbers are written; user parameter files go through the validating 
 specimen.load_parameter_sets). All values here are SI (Pa). ``E_tension`` and ``E_compression`` are the contact modulus
 ``E_c`` of eq. 19 used when a local point is in tension (``U < 0``) or compression
 (``U >= 0``); sets with one modulus have them equal. ``Ks = eta * Kn(compression)``.
+The softening law's parameters (fracture energies, partial bonding, compressive cap;
+engine/softening.py, docs/engine.md "Softening point law") default to the brittle law of
+the paper: the Table 1 sets leave them at their defaults.
 """
 from __future__ import annotations
 
@@ -32,6 +35,12 @@ class Material:
     mu        : friction coefficient of local points and unbonded contacts [-]
     density   : rock density [kg/m3], used in dynamic mode only
     name      : label of the set (e.g. "GCM-A1")
+    G_f1, G_f2 : mode I / mode II fracture energy of the bond's cement [J/m2] (softening.py;
+                0 and 0 without a cap: the paper's brittle law, bit for bit)
+    slit_fraction : fraction of local points that start unbonded (POINT_SLIT: compression
+                and friction only), drawn per point from the scene seed, in [0, 1)
+    sigma_c   : compressive cap [Pa] of the friction term of the intact points' shear
+                strength, ``Fs_j + mu min(Fn_j, sigma_c w_j pi Rb^2)`` (None: no cap)
     """
 
     E_tension: float
@@ -42,6 +51,10 @@ class Material:
     mu: float
     density: float = 2650.0
     name: str = "custom"
+    G_f1: float = 0.0
+    G_f2: float = 0.0
+    slit_fraction: float = 0.0
+    sigma_c: float | None = None
 
     def __post_init__(self):
         for key in ("E_tension", "E_compression", "eta", "sigma_t", "tau", "density"):
@@ -50,11 +63,27 @@ class Material:
                 raise InputError(f"material {self.name!r}: {key} must be a finite number > 0, got {value!r}")
         if not isinstance(self.mu, (int, float)) or not math.isfinite(self.mu) or self.mu < 0:
             raise InputError(f"material {self.name!r}: mu must be a finite number >= 0, got {self.mu!r}")
+        for key in ("G_f1", "G_f2"):
+            value = getattr(self, key)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+                raise InputError(f"material {self.name!r}: {key} must be a finite number >= 0 [J/m2], got {value!r}")
+        f = self.slit_fraction
+        if isinstance(f, bool) or not isinstance(f, (int, float)) or not math.isfinite(f) or not 0 <= f < 1:
+            raise InputError(f"material {self.name!r}: slit_fraction must be a number in [0, 1), got {f!r}")
+        c = self.sigma_c
+        if c is not None and (isinstance(c, bool) or not isinstance(c, (int, float)) or not math.isfinite(c) or c <= 0):
+            raise InputError(f"material {self.name!r}: sigma_c must be a finite number > 0 [Pa] or None, got {c!r}")
 
     @property
     def bilinear(self) -> bool:
         """True when tension and compression moduli differ (Table 1 rows A2, B2)."""
         return self.E_tension != self.E_compression
+
+    @property
+    def softening(self) -> bool:
+        """True when the bonds need the softening law (a fracture energy or a compressive cap;
+        laws.bond_law_for)."""
+        return self.G_f1 > 0 or self.G_f2 > 0 or self.sigma_c is not None
 
     def with_(self, **changes) -> "Material":
         """A copy with some parameters changed (the dataclass stays immutable)."""
@@ -65,7 +94,8 @@ PARAMETER_FILE = package_dir("taichi_gcm.specimens") / "lac_du_bonnet.toml"
 # parameter-file keys -> (Material field, factor to SI)
 FILE_UNITS = {"E_tension_GPa": ("E_tension", 1e9), "E_compression_GPa": ("E_compression", 1e9),
               "eta": ("eta", 1.0), "sigma_t_MPa": ("sigma_t", 1e6), "tau_MPa": ("tau", 1e6), "mu": ("mu", 1.0),
-              "density_kg_m3": ("density", 1.0)}
+              "density_kg_m3": ("density", 1.0), "G_f1_J_m2": ("G_f1", 1.0), "G_f2_J_m2": ("G_f2", 1.0),
+              "slit_fraction": ("slit_fraction", 1.0), "sigma_c_MPa": ("sigma_c", 1e6)}
 
 
 def _table1() -> dict:
@@ -81,7 +111,7 @@ PARAMETER_SETS = _table1()
 
 # The assembly each set was calibrated on (paper Table 1 / SPEC section 6).
 SET_ASSEMBLY = {"GCM-A1": "coarse", "GCM-A2": "coarse", "GCM-A3": "coarse",
-                "GCM-B1": "fine", "GCM-B2": "fine"}
+                "GCM-B1": "fine", "GCM-B2": "fine", **{name: "coarse" for name in PARAMETER_SETS if name.startswith("GCM-S")}}
 
 
 def parameter_set(name: str) -> Material:

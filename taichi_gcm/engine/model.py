@@ -196,6 +196,8 @@ class State:
         bond_vec[: model.n_bonds, K.B_N], bond_vec[: model.n_bonds, K.B_S] = h["bond_n0"], h["bond_s0"]
         point_int = zeros("point_int")
         point_int[..., K.PI_STEP] = -1
+        if "point_state0" in h:                      # partial bonding: slit points (builder.slit_points)
+            point_int[: model.n_bonds, :, K.PI_STATE] = h["point_state0"]
         wall = zeros("wall")
         wall[: model.n_walls, K.W_X], wall[: model.n_walls, K.W_V] = h["wall_x"], h["wall_v"]
         wall[: model.n_walls, K.W_XREF] = h["wall_x"]

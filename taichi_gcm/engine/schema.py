@@ -71,7 +71,12 @@ ARRAYS = (
         C("RB", "m", "bond radius min(R_A, R_B)"), C("KT", "N/m", "eq. 18 translational stiffness"),
         C("KTH_A", "N m", "eq. 18 rotational stiffness, side A"),
         C("KTH_B", "N m", "eq. 18 rotational stiffness, side B"),
-        C("GAP", "m", "initial surface gap max(d0 - R_A - R_B, 0)", feature="surface_contact")),
+        C("GAP", "m", "initial surface gap max(d0 - R_A - R_B, 0)", feature="surface_contact"),
+        C("WC1", "m", "critical crack opening 2 G_f1 / sigma_t of the softening law (0: brittle in tension)",
+          feature="softening"),
+        C("WC2", "m", "critical slip 2 G_f2 / tau of the softening law (0: brittle in shear)", feature="softening"),
+        C("FNC", "N", "compressive cap sigma_c pi Rb^2 of the friction term of the shear strength",
+          feature="compressive_cap")),
           "bond-law constants (laws.BondLaw.constants)", hot=True),
     Array("layout", "model", "point", ("P", "COLS"), "f64", 0, "LY", (
         C("S", "Rb", "in-plane coordinate along s"), C("T", "Rb", "along t"), C("W", "-", "area weight")),
@@ -114,9 +119,12 @@ ARRAYS = (
           feature="energy")), "per-bond frame and resultant", hot=True),
     Array("point_f", "state", "point", ("M", "P", "COLS"), "f64", 0, "PT", (
         C("U", "m", "accumulated normal approach (compression > 0)"), C("FS", "N", "shear force along s"),
-        C("FT", "N", "shear force along t")), "per-point forces", hot=True),
+        C("FT", "N", "shear force along t"),
+        C("D", "-", "softening damage D in [0, 1] (1: cracked)", feature="softening"),
+        C("WP", "m", "plastic crack opening of the softening law (>= 0)", feature="softening")),
+          "per-point forces", hot=True),
     Array("point_int", "state", "point", ("M", "P", "COLS"), "i32", 0, "PI", (
-        C("STATE", "-", "POINT_INTACT / POINT_TENSION / POINT_SHEAR"),
+        C("STATE", "-", "POINT_INTACT / POINT_TENSION / POINT_SHEAR / POINT_SLIT"),
         C("STEP", "step", "step of the crack (-1 intact)")), "per-point crack state", hot=True),
     Array("wall", "state", "wall", ("W", "COLS"), "f64", 3, "W", (
         C("X", "m", "position"), C("V", "m/s", "velocity"), C("XREF", "m", "position at the last rebuild")),
@@ -158,6 +166,11 @@ BY_NAME = {a.name: a for a in ARRAYS}
 
 # codes stored in the arrays
 POINT_INTACT, POINT_TENSION, POINT_SHEAR = 0, 1, 2
+# a point unbonded from the start (partial bonding, Material.slit_fraction): the point law treats
+# it as cracked (compression and friction only), but it never cracks, so it is never counted
+# or logged as a crack (crack counts come from state transitions, kernels.bond_point)
+POINT_SLIT = 3
+POINT_CRACKED = (POINT_TENSION, POINT_SHEAR)     # the states that are cracks
 # where a cracked point of a gapped pair pushes again (SPEC §2; laws.BondLaw.cracked_contact):
 # "bond", on the bond's reference U = 0 (lattice-style closure through the cement); "surface",
 # once the particle surfaces touch (U > BC_GAP; overlapping pairs keep their reference)

@@ -1,0 +1,152 @@
+"""The softening 3D-GCM point law (issue 17; the paper's conclusion: "softening at the contact
+level"), as a pure ``ti.func``; its bond-law records are in laws.py (``SOFTENING_LAWS``).
+
+A local point of normal stiffness ``kn`` and shear stiffness ``ks``, tensile strength ``Fnt``
+and cohesion ``Fs`` (eq. 19-20, weighted, SPEC §2) and friction ``mu``:
+
+* elastic with the original stiffnesses, ``Fn = kn U`` in compression and
+  ``Fn = min(kn (U + w_p), 0)`` in tension (``w_p >= 0`` the plastic crack opening: a point
+  pulled apart and let go stays open by ``w_p``, and its faces push again from ``U = 0``, as a
+  cracked point's do, SPEC §2);
+* strength: the brittle law's Mohr-Coulomb with tension cut-off (paper Figure 2), both
+  cohesive terms scaled by ``1 - D``: ``T = -Fn <= (1 - D) Fnt`` and
+  ``|Fs| <= (1 - D) Fs + mu <Fn>`` (``<Fn> = max(Fn, 0)``, with the optional cap
+  ``min(<Fn>, Fnc)``); a point that reaches it first (``D = 0``) passes the same test as today;
+* softening, linear in the plastic displacements: the return to the envelope opens the crack
+  by ``dw`` (tension) and slides it by ``ds`` (shear, no dilation), and
+  ``dD = dw / w_c1 + ds / w_c2`` with ``w_c1 = 2 G_f1 / sigma_t``, ``w_c2 = 2 G_f2 / tau``.
+  In pure mode I the tensile force falls linearly from ``Fnt`` to 0 as ``w_p`` goes from 0 to
+  ``w_c1``: the point dissipates ``Fnt w_c1 / 2 = G_f1 w_j pi Rb^2``; in pure mode II the
+  cohesion dissipates ``G_f2 w_j pi Rb^2`` (friction ``mu <Fn>`` dissipates on top, as today);
+* mixed mode: along a proportional path the rule spends the fractions ``G_I / G_f1`` and
+  ``G_II / G_f2`` of the two energies with ``G_I / G_f1 + G_II / G_f2 = 1``: the linear
+  criterion of rock fracture mechanics (Shen & Stephansson 1994's F-criterion; a power law of
+  exponent 1), the lower bound of the power-law family, and the one whose return is linear in
+  ``dD``: the step solves it exactly, ``dD = (p a + q b) / (1 - p Fnt - q Fs)`` with the excesses
+  ``a``, ``b`` over the envelope and ``p = 1 / (kn w_c1)``, ``q = 1 / (ks w_c2)`` of the active
+  branches (no lag of a step, no iteration; a branch that the shrinking envelope activates
+  within the step is added and the step solved again);
+* when ``D`` reaches 1 within a step, or the point cannot soften (``1 - p Fnt - q Fs <= 0``: the
+  elastic energy a point holds at its strength, ``sigma_t^2 d0 / (2 E_c)`` per unit area in
+  mode I, exceeds ``G_f``, a snap-back no point under displacement control can follow; or
+  ``G_f = 0``), it cracks, in that step, exactly as the brittle point does: state
+  POINT_TENSION (the tension branch active) or POINT_SHEAR, logged and counted then, and from
+  then on a compression-and-friction point exactly like today's cracked point.
+
+Why linear softening: the cohesive-crack law of Hillerborg (1976) in its simplest form; it
+has a finite critical opening (an exponential law never ends, so a point would never become a
+cracked contact and never be logged); the step's return is exact; and its one parameter per
+mode is the fracture energy. Why plasticity (elastic unloading) rather than a secant damage:
+the stored shear force is incremental (eqs. 11-12), which a plastic return keeps as it is; the
+friction term stays whole while the cohesion softens; and the stored energy is the springs'
+``Fn^2 / 2 kn + |Fs|^2 / 2 ks``, as for every other point.
+
+Energy per step (laws' ``(released, slipped, stored)``): a softening step releases the work
+of the cohesion along its envelope, ``(dw Fnt + ds Fs) (1 - D - dD / 2)`` (exact: the envelope
+is linear over the step), and slips ``ds mu <Fn>`` (friction); so a pulled or sheared point
+releases ``G_f w_j pi Rb^2`` in all, to round-off. The step it cracks releases, as the
+brittle point's, its trial elastic energy minus the cracked point's; a cracked point slips
+its trial shear energy minus the returned one.
+"""
+import taichi as ti
+
+from taichi_gcm.engine import schema as S
+from taichi_gcm.engine.fields import vec2
+
+
+@ti.func
+def damage_step(a, b, ta, sa, kn, ks, fnt, fs_j, wc1, wc2):
+    """The damage increment ``dD`` [-] of a step whose tension (``ta``) and shear (``sa``)
+    branches are active with excesses ``a``, ``b`` [N] over the envelope at the old ``D``
+    (linear mixed-mode rule, exact); -1 where the point cannot soften (snap-back, or a zero
+    critical displacement of an active branch): it cracks."""
+    p, q, ok = 0.0, 0.0, 1
+    if ta != 0:
+        if wc1 > 0.0:
+            p = 1.0 / (kn * wc1)
+        else:
+            ok = 0
+    if sa != 0:
+        if wc2 > 0.0:
+            q = 1.0 / (ks * wc2)
+        else:
+            ok = 0
+    den = 1.0 - p * fnt - q * fs_j
+    x = -1.0
+    if ok != 0 and den > 0.0:
+        x = (p * a + q * b) / den
+    return x
+
+
+@ti.func
+def softening_point_law(U, fs, state, h, kn, ks, fnt, fs_j, mu, wc1, wc2, fnc, gap,
+                        surface: ti.template(), cap: ti.template()):
+    """The softening local-point law (module docstring).
+
+    U, fs  : accumulated approach [m] (compression > 0), trial shear force in the bond frame [N]
+    state  : POINT_INTACT (intact or softening) / POINT_TENSION / POINT_SHEAR / POINT_SLIT
+    h      : the point's history (D [-], w_p [m]) before the step
+    kn, ks : the point's stiffnesses [N/m]; fnt, fs_j : its tensile strength and cohesion [N]
+    wc1, wc2 : critical opening and slip [m] (0: brittle in that mode); fnc : the cap [N]
+    gap, surface : where a cracked point pushes again (laws.point_law)
+    Returns (Fn, fs, state, cracked_now, (D, w_p), (released, slipped) [J])."""
+    D, wp = h[0], h[1]
+    Fn = kn * U
+    if U < 0.0:
+        Fn = ti.min(kn * (U + wp), 0.0)
+    fn_trial, fs_trial = Fn, fs
+    cracked_now = 0
+    released, slipped = 0.0, 0.0
+    if state == S.POINT_INTACT:
+        press = ti.max(Fn, 0.0)
+        if ti.static(cap):
+            press = ti.min(press, fnc)
+        fric = mu * press
+        mag = fs.norm()
+        a = -Fn - (1.0 - D) * fnt                       # tension beyond the (softened) strength
+        b = mag - ((1.0 - D) * fs_j + fric)              # shear beyond it
+        ta, sa = ti.cast(a > 0.0, ti.i32), ti.cast(b > 0.0, ti.i32)
+        if ta != 0 or sa != 0:
+            x = damage_step(a, b, ta, sa, kn, ks, fnt, fs_j, wc1, wc2)
+            if x >= 0.0 and ta == 0 and a + fnt * x > 0.0:      # the shrinking envelope reaches it
+                ta = 1
+                x = damage_step(a, b, ta, sa, kn, ks, fnt, fs_j, wc1, wc2)
+            if x >= 0.0 and sa == 0 and b + fs_j * x > 0.0:
+                sa = 1
+                x = damage_step(a, b, ta, sa, kn, ks, fnt, fs_j, wc1, wc2)
+            if x < 0.0 or x >= 1.0 - D:
+                state = ti.select(ta != 0, S.POINT_TENSION, S.POINT_SHEAR)
+                cracked_now = 1
+                D = 1.0
+            else:
+                dw, ds = 0.0, 0.0                       # plastic opening and slip of the step [m]
+                if ta != 0:
+                    dw = (a + fnt * x) / kn
+                    wp += dw
+                    Fn = -(1.0 - D - x) * fnt
+                if sa != 0:
+                    ds = (b + fs_j * x) / ks
+                    fs = fs * (((1.0 - D - x) * fs_j + fric) / mag)
+                # the work of the cohesion along its envelope (linear in D, itself linear in the
+                # plastic displacements: exact) and of friction
+                released = (dw * fnt + ds * fs_j) * (1.0 - D - 0.5 * x)
+                slipped = ds * fric
+                D += x
+    if state != S.POINT_INTACT:
+        Fn = kn * U
+        if ti.static(surface):
+            Fn = kn * (U - gap)
+        Fn = ti.max(Fn, 0.0)
+        limit = mu * Fn
+        if limit <= 0.0:
+            fs = vec2(0.0, 0.0)
+        else:
+            m = fs.norm()
+            if m > limit:
+                fs = fs * (limit / m)
+        lost = fs_trial.norm_sqr() - fs.norm_sqr()
+        if cracked_now != 0:
+            released = 0.5 * (fn_trial * fn_trial - Fn * Fn) / kn + 0.5 * lost / ks
+        elif lost > 0.0:
+            slipped = 0.5 * lost / ks
+    return Fn, fs, state, cracked_now, vec2(D, wp), vec2(released, slipped)
