@@ -6,10 +6,11 @@ import pytest
 from taichi_gcm.studies.study import StudySettings, plan, recommend, run_study
 
 
-def test_plan_has_reference_first_and_unsupported_f32():
+def test_plan_has_reference_first_and_no_precision_knob():
     rows = plan(StudySettings())
     assert rows[0][0] == "reference" and rows[0][1]["rate"] == 0.5
-    assert {k for k, _ in rows} >= {"rate", "layout", "alpha", "precision"}
+    assert {k for k, _ in rows} == {"reference", "rate", "layout", "alpha"}
+    assert {s["precision"] for _, s in rows} == {"f64"}
 
 
 def test_recommend_picks_the_fastest_within_tolerance():
@@ -33,7 +34,6 @@ def test_tiny_study_runs_end_to_end(tmp_path, assembly_cache):
     assert ref["error_vs_reference"]["qu_MPa"] == 0.0
     pcm = next(r for r in study["rows"] if r["setting"]["layout"] == "pcm")
     assert pcm["error_vs_reference"]["qu_MPa"] > 0 and pcm["wall_s"] > 0
-    assert not study["rows"][-1]["supported"]                       # f32 reported, not faked
     saved = json.loads((tmp_path / "study.json").read_text())
     assert len(saved["rows"]) == len(study["rows"])
     assert "Error against run time" in (tmp_path / "study.md").read_text()
@@ -84,7 +84,7 @@ def test_study_knob_options_set_the_plan():
     s = _study_overrides(StudySettings(), args)
     assert s.rates == (8.0, 4.0) and s.layouts == ("pcm", "rings(2,8)") and s.alphas == ()
     assert s.base_rate == 4.0 and s.reference == dict(rate=2.0, layout="gcm5")
-    assert [k for k, _ in plan(s)] == ["reference", "rate", "rate", "layout", "layout", "precision"]
+    assert [k for k, _ in plan(s)] == ["reference", "rate", "rate", "layout", "layout"]
 
 
 def test_a_coarse_run_takes_the_bound_of_the_coarse_study():

@@ -6,8 +6,9 @@ test) against a converged reference run of the same specimen (the slowest rate, 
 finest layout, f64), separately against the paper's Table 2, and the wall time.
 
 Knobs: loading rate per step, local-point layout, particle resolution (assembly),
-damping coefficient, precision (f64 only: positions and accumulated displacements must
-be f64, SPEC §3; an f32 option is reported as unsupported rather than faked).
+damping coefficient. There is no precision knob: the engine is f64 only (positions and
+accumulated displacements must be f64, SPEC §3; issue 15 chose "a real f32 engine or none":
+none, until typed f32 storage exists and is measured here).
 """
 from __future__ import annotations
 
@@ -57,7 +58,6 @@ def plan(s: StudySettings) -> list[tuple[str, dict]]:
     rows += [("layout", _setting(s, layout=l)) for l in s.layouts]
     rows += [("alpha", _setting(s, alpha=a)) for a in s.alphas]
     rows += [("resolution", _setting(s, assembly=a)) for a in s.assemblies]
-    rows += [("precision", _setting(s, precision="f32"))]
     return rows
 
 
@@ -72,28 +72,25 @@ def check_study(s: StudySettings) -> None:
         raise InputError("--layouts names no layout; give e.g. --layouts 'pcm;gcm5'")
     seen = set()
     for _, setting in plan(s):
-        if setting["precision"] != "f64":
-            continue
-        for req in (RunRequest(test=UNIAXIAL.name, params=s.params, assembly=setting["assembly"],
-                               layout=setting["layout"], rate=UNIAXIAL.rate * setting["rate"], alpha=setting["alpha"]),
-                    RunRequest(test=BRAZILIAN.name, params=s.params, assembly=s.disc, layout=setting["layout"],
-                               rate=BRAZILIAN.rate * setting["rate"], alpha=setting["alpha"])):
+        for req in _requests(s, setting):
             if req not in seen:
                 seen.add(req)
                 check_request(req)
 
 
+def _requests(s: StudySettings, setting: dict) -> tuple[RunRequest, RunRequest]:
+    """The (uniaxial, Brazilian) runs that measure one setting."""
+    return (RunRequest(test=UNIAXIAL.name, params=s.params, assembly=setting["assembly"], layout=setting["layout"],
+                       rate=UNIAXIAL.rate * setting["rate"], alpha=setting["alpha"]),
+            RunRequest(test=BRAZILIAN.name, params=s.params, assembly=s.disc, layout=setting["layout"],
+                       rate=BRAZILIAN.rate * setting["rate"], alpha=setting["alpha"]))
+
+
 def _measure(s: StudySettings, setting: dict, out: Path, overwrite: bool = False) -> dict:
-    if setting["precision"] != "f64":
-        return dict(supported=False, reason="positions and accumulated point displacements need f64 "
-                    "(SPEC §3: a quasi-static step moves a particle ~1e-9 m, below f32 resolution)")
     tag = f"{setting['assembly']}-{setting['layout']}-r{setting['rate']:g}-a{setting['alpha']:g}"
-    uni = _run_or_reuse(RunRequest(test=UNIAXIAL.name, params=s.params, assembly=setting["assembly"],
-                                   layout=setting["layout"], rate=UNIAXIAL.rate * setting["rate"],
-                                   alpha=setting["alpha"]), out / f"uni-{tag}", overwrite)
-    bra = _run_or_reuse(RunRequest(test=BRAZILIAN.name, params=s.params, assembly=s.disc, layout=setting["layout"],
-                                   rate=BRAZILIAN.rate * setting["rate"], alpha=setting["alpha"]), out / f"bra-{tag}",
-                        overwrite)
+    uni_req, bra_req = _requests(s, setting)
+    uni = _run_or_reuse(uni_req, out / f"uni-{tag}", overwrite)
+    bra = _run_or_reuse(bra_req, out / f"bra-{tag}", overwrite)
     return dict(supported=True, E_GPa=uni.get("E_GPa"), nu=uni.get("nu"), qu_MPa=uni["peak_MPa"],
                 sigma_t_MPa=bra["sigma_t_MPa"], wall_s=uni["wall_s"] + bra["wall_s"],
                 steps=uni["steps"] + bra["steps"])
