@@ -224,12 +224,13 @@ class Solver:
         the Model's, or what ``set_wall_geometry`` made them."""
         return self._model_arrays["wall_const"].to_numpy()[:, _EXTENT]
 
-    def set_wall_geometry(self, walls, positions=None, half1=None, half2=None) -> bool:
+    def set_wall_geometry(self, walls, positions=None, half1=None, half2=None, vmax=None) -> bool:
         """Move walls within their planes and resize their panels, at a synchronisation
         point (between ``step`` calls): ``positions`` (k, 3) [m] become the walls'
         reference points (State ``wall``, W_X), ``half1``, ``half2`` (k,) [m] their half
-        extents (this solver's own copy of the Model's ``wall_const``: the Model stays
-        as built). The walls' normals, stiffness and servo are unchanged.
+        extents and ``vmax`` (k,) [m per step] their servo travel limit (this solver's own
+        copy of the Model's ``wall_const``: the Model stays as built). The walls' normals,
+        stiffness and servo targets are unchanged.
 
         The wall lists stay valid: they are rebuilt at once (with the contacts, whose
         rebuild reference they share) when a panel grows past the extent its list was
@@ -244,10 +245,10 @@ class Solver:
         self._wall_followed[walls] = True
         nd = self._model_arrays["wall_const"]
         host = nd.to_numpy()
-        for col, value in ((S.WC_HALF1, half1), (S.WC_HALF2, half2)):
+        for col, value in ((S.WC_HALF1, half1), (S.WC_HALF2, half2), (S.WC_VMAX, vmax)):
             if value is not None:
                 host[walls, col] = value
-        if half1 is not None or half2 is not None:
+        if half1 is not None or half2 is not None or vmax is not None:
             fresh = to_nd(host, ti.f64)                 # the Model's array is never written
             self._model_arrays["wall_const"] = fresh
         data = st.nd["wall"].to_numpy()

@@ -14,7 +14,9 @@ The payload holds one JSON string ``meta`` (kind, step, the run's recipe: reques
 material, scene and load settings, labels; the driver's scalars; the history rows so
 far; solver counters; a digest of every Model array) and the arrays: ``state/<name>``
 for every State ndarray (exact shapes, so capacities and lists continue unchanged),
-``solver/reconstructed`` (crack events rebuilt after a log overflow), ``driver/<name>``
+``solver/reconstructed`` (crack events rebuilt after a log overflow), ``solver/wall_const``,
+``solver/wall_followed``, ``solver/wall_reach`` (only where the host moved or resized walls:
+``Solver.wall_geometry``), ``driver/<name>``
 (reference positions of the protocol) and ``assembly/x|r|edges`` (the specimen the
 Model is rebuilt from; the rebuilt Model's arrays must match the stored digests).
 
@@ -48,6 +50,7 @@ KIND = "taichi-gcm lab-test checkpoint"
 HEADER = struct.Struct("<8sIQ32s")               # magic, version, payload length, sha256
 KEEP = 2                                         # checkpoints kept in a run directory
 CKPT_DIR = "checkpoints"
+WALL_GEOMETRY = ("wall_const", "wall_followed", "wall_reach")   # Solver.wall_geometry()
 _NAME_RE = re.compile(r"^ckpt-(\d{10})\.ckpt$")
 _TI_DTYPES = {np.dtype(np.float64): ti.f64, np.dtype(np.float32): ti.f32,
               np.dtype(np.int32): ti.i32, np.dtype(np.int64): ti.i64}
@@ -264,6 +267,8 @@ def solver_arrays(solver) -> tuple[dict, dict]:
         arrays[f"state/{name}"] = a
         layout[name] = int(schema.vector_width(name) > 0)  # trailing axis a Taichi vector (schema.py)
     arrays["solver/reconstructed"] = solver.reconstructed
+    # walls the host moved or resized (a membrane that follows the specimen); none otherwise
+    arrays.update({f"solver/{k}": v for k, v in solver.wall_geometry().items()})
     meta = dict(step=int(solver.state.step), rebuilds=int(solver.rebuilds), overruns=int(solver.overruns),
                 sync_every=int(solver.sync_every), state_layout=layout)
     return arrays, meta
@@ -284,7 +289,14 @@ def restore_solver(solver, ckpt: Checkpoint) -> None:
     rec = arrays["solver/reconstructed"]
     if rec.dtype != CRACK_DTYPE:
         raise CheckpointError(f"{ckpt.path}: reconstructed crack records have dtype {rec.dtype}")
-    solver.restore(State(nd, step=int(meta["step"])), meta["rebuilds"], meta["overruns"], rec)
+    walls = {k: arrays[f"solver/{k}"] for k in WALL_GEOMETRY if f"solver/{k}" in arrays}
+    if walls and len(walls) != len(WALL_GEOMETRY):
+        raise CheckpointError(f"{ckpt.path}: incomplete checkpoint: wall geometry arrays "
+                              f"{', '.join(sorted(walls))} without the rest of {', '.join(WALL_GEOMETRY)}")
+    try:
+        solver.restore(State(nd, step=int(meta["step"])), meta["rebuilds"], meta["overruns"], rec, walls=walls)
+    except InputError as exc:
+        raise CheckpointError(f"{ckpt.path}: {exc}") from None
 
 
 class Checkpointer:
