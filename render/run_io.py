@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from taichi_gcm.labtests import LAB_TESTS
-from taichi_gcm.runformat import CRACK_COLUMNS, CRACK_MODES, HISTORY_COLUMNS  # noqa: F401  (the formats)
+from taichi_gcm.runformat import CRACK_COLUMNS, CRACK_MODES, HISTORY_BASE_COLUMNS, HISTORY_COLUMNS  # noqa: F401
 
 from .errors import RunDirNotFoundError, RunFileError, RunFileNotFoundError
 
@@ -200,9 +200,10 @@ def _read_csv(path: Path, columns: tuple[str, ...], text_columns: tuple[str, ...
 
 
 def load_history(run_dir: str | Path) -> dict[str, np.ndarray]:
-    """``history.csv`` as a dict of (S,) float arrays keyed by ``HISTORY_COLUMNS``."""
+    """``history.csv`` as a dict of (S,) float arrays keyed by ``HISTORY_BASE_COLUMNS`` (what the
+    renderer draws; runs written before the later columns read as well)."""
     path = _require_file(run_dir, "history.csv")
-    hist = _read_csv(path, HISTORY_COLUMNS)
+    hist = _read_csv(path, HISTORY_BASE_COLUMNS)
     if hist["step"].size == 0:
         raise RunFileError(f"{path}: no data rows")
     return hist

@@ -5,15 +5,34 @@ Written by ``taichi_gcm.runio`` (and the cube scene), read by ``taichi_gcm.rende
 
 history.csv, one row per record, compression positive:
     step, axial_strain, lateral_strain, volumetric_strain (= axial + 2 lateral), axial_stress_MPa
-    (platen load / section; Brazilian: the splitting stress 2P / (pi D t)), confinement_MPa (the
-    membrane's mean), cracks_tension, cracks_shear (cumulative broken points), platen_disp_m,
-    load_N (the platens' mean reaction)
+    (platen load / initial section; Brazilian: the splitting stress 2P / (pi D t)), confinement_MPa
+    (the membrane's mean: panel force / panel area, the area each panel's servo holds it on),
+    cracks_tension, cracks_shear (cumulative broken points), platen_disp_m, load_N (the platens'
+    mean reaction) -- the first ten, HISTORY_BASE_COLUMNS, what every reader needs -- then
+    axial_stress_corrected_MPa (platen load / current section pi (R (1 - lateral_strain))^2),
+    gauge_axial_strain (shortening between the mean z of the specimen's end slabs over its value
+    at the start of loading), gauge_lateral_strain (minus the radial strain of a mid-height ring
+    of outer particles; labtests.measure.gauge_sets). Columns a test does not measure (the
+    Brazilian disc has no gauges and no section; the cube scene writes the first ten only) hold
+    nan. Readers read columns by name.
+membrane.csv (tests with a membrane and a confinement > 0), one row per loading record:
+    step, axial_strain, then per ring of panels (ring_0 the bottom level) the confinement it
+    holds (the ring's panel force over its contacted area, ``labtests.scene.contacted_area``)
+    over the target confinement (1 = held)
 cracks.csv, one row per broken local point (sorted by step, bond, point):
     bond, point, mode (one of CRACK_MODES), step, x, y, z (the point [m]), nx, ny, nz (the bond's
     unit normal), rb (the bond radius [m])
 """
 
-HISTORY_COLUMNS = ("step", "axial_strain", "lateral_strain", "volumetric_strain", "axial_stress_MPa",
-                   "confinement_MPa", "cracks_tension", "cracks_shear", "platen_disp_m", "load_N")
+HISTORY_BASE_COLUMNS = ("step", "axial_strain", "lateral_strain", "volumetric_strain", "axial_stress_MPa",
+                        "confinement_MPa", "cracks_tension", "cracks_shear", "platen_disp_m", "load_N")
+HISTORY_COLUMNS = HISTORY_BASE_COLUMNS + ("axial_stress_corrected_MPa", "gauge_axial_strain",
+                                          "gauge_lateral_strain")
+MEMBRANE_FILE = "membrane.csv"
 CRACK_COLUMNS = ("bond", "point", "mode", "step", "x", "y", "z", "nx", "ny", "nz", "rb")
 CRACK_MODES = ("tension", "shear")
+
+
+def membrane_columns(levels: int) -> tuple:
+    """The columns of membrane.csv for a membrane of ``levels`` rings."""
+    return ("step", "axial_strain") + tuple(f"ring_{j}" for j in range(levels))

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from taichi_gcm.engine import schema as K
-from taichi_gcm.runformat import CRACK_COLUMNS, CRACK_MODES, HISTORY_COLUMNS
+from taichi_gcm.runformat import CRACK_COLUMNS, CRACK_MODES, HISTORY_BASE_COLUMNS, HISTORY_COLUMNS
 
 MODE_NAMES = dict(zip((K.POINT_TENSION, K.POINT_SHEAR), CRACK_MODES))     # point state -> crack mode
 
@@ -64,19 +64,31 @@ def write_json(path: Path, obj: dict) -> None:
 
 
 class HistoryWriter:
-    """Streams history rows to ``history.csv``, flushed at every row so an interrupted run
-    keeps what it measured."""
+    """Streams rows to a CSV file (``history.csv``: ``HISTORY_COLUMNS``; or another
+    ``columns``, e.g. membrane.csv's), flushed at every row so an interrupted run keeps
+    what it measured. A history row may stop after ``HISTORY_BASE_COLUMNS`` (a scene that
+    measures no more: the cube); the columns after it are written as nan."""
 
-    def __init__(self, path: Path | None):
+    def __init__(self, path: Path | None, columns: tuple = HISTORY_COLUMNS):
+        self.names = tuple(columns)
         self.rows: list[tuple] = []
         self._fh = None
         if path is not None:
             self._fh = open(path, "w", newline="")
             self._csv = csv.writer(self._fh)
-            self._csv.writerow(HISTORY_COLUMNS)
+            self._csv.writerow(self.names)
             self._fh.flush()
 
+    def _full(self, row) -> tuple:
+        row = tuple(row)
+        if len(row) == len(self.names):
+            return row
+        if self.names == HISTORY_COLUMNS and len(row) == len(HISTORY_BASE_COLUMNS):
+            return row + (math.nan,) * (len(HISTORY_COLUMNS) - len(HISTORY_BASE_COLUMNS))
+        raise ValueError(f"a row of {len(row)} values for {len(self.names)} columns")
+
     def add(self, row: tuple) -> None:
+        row = self._full(row)
         self.rows.append(row)
         if self._fh is not None:
             self._csv.writerow([f"{v:.10g}" if isinstance(v, float) else v for v in row])
@@ -85,7 +97,7 @@ class HistoryWriter:
     def add_rows(self, rows) -> None:
         """Append many rows (a resumed run's history so far), one flush."""
         for row in rows:
-            row = tuple(row)
+            row = self._full(row)
             self.rows.append(row)
             if self._fh is not None:
                 self._csv.writerow([f"{v:.10g}" if isinstance(v, float) else v for v in row])
@@ -93,12 +105,12 @@ class HistoryWriter:
             self._fh.flush()
 
     def column(self, name: str) -> np.ndarray:
-        i = HISTORY_COLUMNS.index(name)
+        i = self.names.index(name)
         return np.array([row[i] for row in self.rows], float)
 
     def columns(self) -> dict[str, np.ndarray]:
         """Every column, as history.csv's reader gives them ({name: (S,) float array})."""
-        return {name: self.column(name) for name in HISTORY_COLUMNS}
+        return {name: self.column(name) for name in self.names}
 
     def close(self) -> None:
         if self._fh is not None:

@@ -22,6 +22,7 @@ from taichi_gcm.engine import backend
 from taichi_gcm.genesis.assembly import FORMAT
 from taichi_gcm.labtests.checkpoint import decode, encode
 from taichi_gcm.cli import main
+from taichi_gcm.runformat import HISTORY_COLUMNS
 
 import input_texts  # noqa: E402  (tests/input_texts.py)
 from input_texts import A1, SPEC  # noqa: E402
@@ -260,6 +261,8 @@ RUN_CASES = {
     "confinement-inf": (TRI + ["--confinement", "inf"], "--confinement: must be a finite number, got inf"),
     "confinement-word": (TRI + ["--confinement", "ten"], "--confinement: must be a number, got 'ten'"),
     "confinement-in-pa": (TRI + ["--confinement", "5e6"], "implausible: give it in MPa"),
+    "membrane-unknown": (TRI + ["--membrane", "sideways"], "argument --membrane: invalid choice: 'sideways'"),
+    "membrane-empty": (TRI + ["--membrane", ""], "argument --membrane: invalid choice: ''"),
     "confinement-above-strength": (TRI + ["--confinement", "800"], "--confinement 800 MPa is far above"),
     "confinement-uniaxial": (RUN + ["--confinement", "5"], "only applied in the triaxial test"),
     "confinement-brazilian": (BRA + ["--confinement", "5"], "only applied in the triaxial test"),
@@ -639,7 +642,7 @@ RESUME_CASES = {
     "no-reconstructed": (drop_array("solver/reconstructed"), [], "array 'solver/reconstructed' missing"),
     "step-word": (set_meta("300", "step"), [], "meta 'step' must be of type int, got str"),
     "solver-step-differs": (set_meta(999, "solver", "step"), [], "solver step 999 differs"),
-    "history-row-short": (short_history_row, [], "history row 0 is not 10 numbers"),
+    "history-row-short": (short_history_row, [], f"history row 0 is not {len(HISTORY_COLUMNS)} numbers"),
     "assembly-coincident": (coincident_assembly, [], "stored assembly: coincident particles: 0 and 1"),
     "material-unknown-key": (set_meta({"E": 1}, "recipe", "material"), [], "incomplete checkpoint (TypeError"),
     "sync-every-differs": (set_meta(50, "solver", "sync_every"), [], "written with sync_every 50"),

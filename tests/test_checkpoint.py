@@ -34,7 +34,8 @@ def result_without_wall_time(run_dir):
 
 
 def assert_same_run(a, b):
-    for name in OUTPUTS:
+    extra = ("membrane.csv",) if (Path(a) / "membrane.csv").exists() else ()     # runs with a membrane
+    for name in OUTPUTS + extra:
         assert (Path(a) / name).read_bytes() == (Path(b) / name).read_bytes(), name
     assert result_without_wall_time(a) == result_without_wall_time(b)
 
@@ -206,13 +207,20 @@ def test_every_piece_of_run_state_is_checkpointed_or_derived(tiny):
     sv = Solver(sc.model, sync_every=50)
     sv.step(50)
     assert set(vars(sv)) == {"model", "state", "sync_every", "serial", "parallel_walls", "storage",
-                             "field_layout", "rebuilds", "overruns", "_reconstructed", "features", "_model_arrays"}
+                             "field_layout", "rebuilds", "overruns", "_reconstructed", "features", "_model_arrays",
+                             "_wall_followed", "_wall_reach"}
     # serial, parallel_walls, storage, field_layout: derived (size, arch; same bits either way);
     # features: the Model's plus serial and parallel_walls; _model_arrays: the Model's arrays
+    # (but wall_const once set_wall_geometry changed it: stored with _wall_followed and
+    # _wall_reach, Solver.wall_geometry, as solver/wall_*)
     assert set(vars(sv.state)) == {"nd", "step"}
     arrays, meta = C.solver_arrays(sv)
     assert {k.split("/", 1)[1] for k in arrays if k.startswith("state/")} == set(sv.state.nd)
+    assert not any(k.startswith("solver/wall_") for k in arrays)
+    sv.set_wall_geometry(sc.membrane[:1], half1=[1e-3])                # a membrane that follows
+    assert {f"solver/{k}" for k in C.WALL_GEOMETRY} <= set(C.solver_arrays(sv)[0])
     driver = Driver(sc, sv, LoadSettings(confinement=1e6), HistoryWriter(None), None, {})
     derived = {"sc", "sv", "ld", "hist", "bar", "stop", "ckpt", "snapshots", "t0", "elapsed_before", "radius", "area", "lab",
-               "rate"}
+               "rate", "follows", "gauge",
+               "membrane_log"}            # its rows are stored as driver/membrane_rows
     assert set(vars(driver)) == derived | set(Driver.SCALARS) | set(Driver.ARRAYS)

@@ -9,8 +9,10 @@ refactoring of the engine must leave every one of them unchanged: the SHA-256 of
 assembly genesis makes, of history.csv and cracks.csv, the key result numbers at full
 ``repr`` and the state arrays of a checkpoint. Runs: a cracking uniaxial test (gcm5),
 the same with the one-point layout, a cracking Brazilian test, a triaxial test with the
-servo-driven membrane (10 MPa), and a checkpoint/resume round trip (which must give the
-uniaxial run's digest).
+servo-driven membrane (10 MPa, ``--membrane fixed``: the membrane of those runs), and a
+checkpoint/resume round trip (which must give the uniaxial run's digest). history.csv is
+digested over its first ten columns (``runformat.HISTORY_BASE_COLUMNS``, those it had then):
+later columns are appended to every row and leave those bytes as they were.
 """
 import hashlib
 import json
@@ -28,7 +30,8 @@ RUNS = {
     "uniaxial": ["uniaxial", "--assembly", "tiny", "--rate", "2e-8", "--max-steps", "3000"],
     "pcm": ["uniaxial", "--assembly", "tiny", "--layout", "pcm", "--rate", "2e-8", "--max-steps", "3000"],
     "brazilian": ["brazilian", "--assembly", "tiny-disc", "--rate", "5e-8", "--max-steps", "2500"],
-    "triaxial": ["triaxial", "--assembly", "tiny", "--confinement", "10", "--rate", "4e-8", "--max-steps", "1200"],
+    "triaxial": ["triaxial", "--assembly", "tiny", "--confinement", "10", "--rate", "4e-8", "--max-steps", "1200",
+                 "--membrane", "fixed"],
 }
 RESULT_KEYS = ("steps", "peak_MPa", "strain_at_peak", "E_GPa", "nu", "E_secant_GPa", "deviator_peak_MPa",
                "sigma_t_MPa", "peak_load_N", "cracks_tension", "cracks_shear", "neighbour_rebuilds",
@@ -87,11 +90,25 @@ def sha(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
+LEGACY_COLUMNS = 10          # history.csv's columns when the digests were stored
+
+
+def legacy_history(data: bytes) -> bytes:
+    """history.csv cut to its first LEGACY_COLUMNS fields on every line, re-joined with ","
+    and the line's own ending, exactly as written (a file of those columns is unchanged)."""
+    out = []
+    for line in data.splitlines(keepends=True):
+        body = line.rstrip(b"\r\n")
+        out.append(b",".join(body.split(b",")[:LEGACY_COLUMNS]) + line[len(body):])
+    return b"".join(out)
+
+
 def digest_run(run_dir) -> dict:
-    """sha256 of history.csv and cracks.csv, and the key result numbers at full repr."""
+    """sha256 of history.csv (its legacy columns) and cracks.csv, and the key result numbers
+    at full repr."""
     run_dir = Path(run_dir)
     res = json.loads((run_dir / "result.json").read_text())
-    return {"history.csv": sha((run_dir / "history.csv").read_bytes()),
+    return {"history.csv": sha(legacy_history((run_dir / "history.csv").read_bytes())),
             "cracks.csv": sha((run_dir / "cracks.csv").read_bytes()),
             "result": {k: repr(res[k]) for k in RESULT_KEYS if k in res}}
 

@@ -1,8 +1,10 @@
 """Brazilian (indirect tension) test (paper section 3): a disc of axis y loaded along z
 between platens at the paper's 0.75e-9 m per step; sigma_t = 2 P / (pi D t) at the peak
-load."""
+load. The disc carries no strain gauges and has no section to correct (history.csv's
+gauge and corrected-stress columns hold NaN)."""
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,7 +20,11 @@ class Brazilian(LabTest):
         d = geometry["diameter"]
         return disp / d, brazilian_strength(load, d, geometry["thickness"]), 0.0
 
-    def results(self, strain, stress, lateral, load_N, confinement):
+    def corrected_stress(self, load, geometry, lateral):
+        """No section to correct: NaN (history.csv's column is not measured)."""
+        return math.nan
+
+    def results(self, strain, stress, lateral, load_N, confinement, columns=None):
         ipk = int(np.argmax(stress))
         return dict(sigma_t_MPa=float(stress[ipk] / 1e6), peak_load_N=float(load_N[ipk]))
 
@@ -26,4 +32,4 @@ class Brazilian(LabTest):
 BRAZILIAN = Brazilian(name="brazilian", specimen="disc", rate=0.75e-9, max_strain=0.02,
                       assembly_prefix="brazilian-", strength_key="sigma_t_MPa", strength_label="sigma_t",
                       curve="load_N", curve_label="platen load [N]", plot="load_displacement",
-                      envelope=False)
+                      envelope=False, gauges=False)

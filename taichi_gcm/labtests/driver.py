@@ -5,7 +5,10 @@ Phases: an isotropic stage when the test has a membrane (every wall servo-driven
 confining stress, until each platen and each ring of panels holds it), then loading (the
 top platen moves at the test's rate) until the stress falls below ``stop_fraction`` of the
 peak after cracking started, or a strain / step cap. Every ``record_every`` steps a record
-(one host synchronisation): what it measures is the test's (``LabTest.measure``).
+(one host synchronisation): what it measures is the test's (``LabTest.measure``, the
+area-corrected stress, the strain gauges where the test has them), and a membrane that
+follows the specimen (``LoadSettings.membrane``) is moved to the current platen gap
+(``scene.follow_geometry``).
 """
 from __future__ import annotations
 
@@ -14,8 +17,18 @@ import time
 
 import numpy as np
 
+from taichi_gcm.engine import schema as S
 from taichi_gcm.errors import GcmError, Interrupted
-from taichi_gcm.labtests.measure import radial_strain
+from taichi_gcm.labtests.loading import FOLLOW
+from taichi_gcm.labtests.measure import gauge_sets, gauge_strains, radial_strain
+from taichi_gcm.labtests.scene import contacted_area, follow_geometry
+
+
+# a following membrane's panels may move this many platen rates per step: at the ends the
+# specimen's surface moves out faster than the platen moves down (at 40 MPa on ``small``, at
+# 4x the paper's rate, panels of the end rings held at the built 2e-8 m/step, twice the
+# platen's rate, pressed up to 2.5x their target; docs/failure.md)
+FOLLOW_VMAX_RATES = 10.0
 
 
 class Driver:
@@ -35,6 +48,7 @@ class Driver:
         self.sc, self.sv, self.ld, self.hist, self.bar, self.stop = scene, solver, load, history, bar, stop
         self.ckpt = checkpointer
         self.snapshots = None                    # runio.SnapshotWriter, or none taken
+        self.membrane_log = None                 # runio.HistoryWriter of membrane.csv, or none kept
         self.t0 = time.time() if t0 is None else t0
         self.elapsed_before = 0.0                # wall time of the segments before a resume [s]
         self.lab = scene.lab                     # the test's record: rate, cap, what a record measures
@@ -53,6 +67,9 @@ class Driver:
         self.ok_records = 0
         self.err_groups = math.nan
         self.load_steps = 0
+        self.follows = bool(len(scene.membrane)) and load.membrane == FOLLOW
+        m = scene.model
+        self.gauge = gauge_sets(m.host["x0"], m.host["r"]) if self.lab.gauges else None
 
     def run(self):
         if self.phase == "iso-start":
@@ -75,6 +92,9 @@ class Driver:
             return
         meta = {k: getattr(self, k) for k in self.SCALARS}
         arrays = {k: getattr(self, k) for k in self.ARRAYS}
+        if self.membrane_log is not None:
+            arrays["membrane_rows"] = np.array(self.membrane_log.rows, float).reshape(
+                -1, len(self.membrane_log.names))
         self.ckpt.save(self.sv, meta, arrays, self.hist.rows, self.elapsed())
 
     def restore(self, ckpt):
@@ -86,6 +106,8 @@ class Driver:
             key = f"driver/{k}"
             setattr(self, k, ckpt.arrays[key].copy() if key in ckpt.arrays else None)
         self.hist.add_rows(ckpt.meta["history"])
+        if self.membrane_log is not None and "driver/membrane_rows" in ckpt.arrays:
+            self.membrane_log.add_rows((int(r[0]), *map(float, r[1:])) for r in ckpt.arrays["driver/membrane_rows"])
         self.elapsed_before = float(ckpt.meta.get("elapsed_s", 0.0))
 
     def snapshot(self):
@@ -117,16 +139,61 @@ class Driver:
         if not len(self.sc.membrane):
             return 0.0
         f = self.sv.state.wall_forces()[self.sc.membrane]
-        return float(np.sum(f) / np.sum(self.sc.panel_area))
+        return float(np.sum(f) / np.sum(self._panel_areas()))
+
+    def _follow_geometry(self):
+        """Where the panels go at the current platen gap (``scene.follow_geometry``)."""
+        sc = self.sc
+        w = self.sv.state.wall_positions()
+        return follow_geometry(sc, w[sc.membrane], sc.model.host["wall_n"][sc.membrane], w[sc.bottom, 2], w[sc.top, 2])
+
+    def _panel_areas(self):
+        """The area [m2] each panel's servo holds the confinement on: its nominal area
+        (fixed membrane), or its share of the deformed cylinder's surface (following)."""
+        return self._follow_geometry().area if self.follows else self.sc.panel_area
+
+    def ring_ratios(self) -> np.ndarray:
+        """Per ring of panels (level j from the bottom): the confinement it holds (its panel
+        force over its contacted area, ``scene.contacted_area``) over the target."""
+        sc, st = self.sc, self.sv.state
+        w = st.wall_positions()
+        area = contacted_area(sc, w[sc.membrane], sc.model.host["wall_n"][sc.membrane],
+                              self.sv.wall_extents()[sc.membrane, 0], w[sc.bottom, 2], w[sc.top, 2])
+        force = np.bincount(sc.panel_level, weights=st.wall_forces()[sc.membrane], minlength=sc.membrane_levels)
+        ring_area = np.bincount(sc.panel_level, weights=area, minlength=sc.membrane_levels)
+        return force / (self.ld.confinement * ring_area)
+
+    def follow_vmax(self) -> float:
+        """Servo travel limit of a following membrane's panels [m per step]: FOLLOW_VMAX_RATES
+        platen rates, and no less than the panels were built with."""
+        built = float(self.sc.model.host["wall_const"][self.sc.membrane[0], S.WC_VMAX])
+        return max(built, FOLLOW_VMAX_RATES * self.rate)
+
+    def follow(self):
+        """A following membrane to the current platen gap: panel heights, z-centres and
+        widths (``scene.follow_geometry``; the solver keeps its wall lists valid) and each
+        panel's servo target, the confinement on its contacted area. Right after a record."""
+        if not self.follows:
+            return
+        geo = self._follow_geometry()
+        vmax = np.full(len(self.sc.membrane), self.follow_vmax())
+        self.sv.set_wall_geometry(self.sc.membrane, geo.centre, geo.half1, geo.half2, vmax)
+        gain = self.ld.servo_gain if self.ld.confinement > 0 else 0.0
+        self.sv.state.set_servo(self.sc.membrane, self.ld.confinement * geo.area, gain)
 
     def record(self):
         load = self._platen_load()
         disp = self.ref_gap - self._gap()
         strain, stress, lateral = self.lab.measure(disp, load, self.ref_gap, self.sc.geometry, self._lateral)
         ten, she = self.sv.crack_counts()
+        corrected = self.lab.corrected_stress(load, self.sc.geometry, lateral)
+        gauge = gauge_strains(self.gauge, self.ref_x, self.sv.state.positions()) if self.gauge is not None \
+            else (math.nan, math.nan)
         row = (self.sv.state.step, strain, lateral, strain + 2 * lateral, stress / 1e6,
-               self._confinement() / 1e6, ten, she, disp, load)
+               self._confinement() / 1e6, ten, she, disp, load, corrected / 1e6, *gauge)
         self.hist.add(row)
+        if self.membrane_log is not None:
+            self.membrane_log.add((self.sv.state.step, strain, *self.ring_ratios()))
         return strain, stress, ten + she
 
     # -- phases ----------------------------------------------------------------
@@ -138,7 +205,7 @@ class Driver:
     def _iso_walls(self):
         sc = self.sc
         walls = np.concatenate([[sc.bottom, sc.top], sc.membrane])
-        areas = np.concatenate([[self.area, self.area], sc.panel_area])
+        areas = np.concatenate([[self.area, self.area], self._panel_areas()])
         return walls, areas
 
     def iso_groups(self):
@@ -173,6 +240,8 @@ class Driver:
             self.sv.step(ld.record_every)
             self.iso_steps += ld.record_every
             f = st.wall_forces()[walls]
+            if self.follows:                                 # the panels' areas change
+                group_area = np.bincount(group, weights=self._iso_walls()[1])
             # each platen and each ring of panels, as a stress over its area / target,
             # averaged over the last records (single panels touch a few particles each)
             ratio = np.bincount(group, weights=f) / (target * group_area)
@@ -182,6 +251,7 @@ class Driver:
             self.bar.show(f"isotropic {target / 1e6:.1f} MPa: step {st.step}, worst group error {self.err_groups:.2%}")
             if self.ok_records >= self.ISO_WINDOW and self.err_groups < ld.iso_tolerance:
                 break
+            self.follow()
             self.checkpoint()
         else:
             raise GcmError(f"isotropic confinement of {target / 1e6:g} MPa not reached within "
@@ -200,6 +270,7 @@ class Driver:
         if self.ref_panels is None:
             self.ref_panels = st.wall_positions()[sc.membrane]
         self.record()
+        self.follow()
         self.snapshot()
         self.phase = "loading"
 
@@ -216,6 +287,7 @@ class Driver:
             self.sv.step(ld.record_every)
             self.load_steps += ld.record_every
             strain, stress, cracks = self.record()
+            self.follow()
             self.snapshot()
             self.peak = max(self.peak, stress)
             ten, she = self.sv.crack_counts()

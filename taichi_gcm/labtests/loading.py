@@ -11,6 +11,9 @@ from dataclasses import dataclass
 from taichi_gcm.errors import InputError
 from taichi_gcm.labtests import LAB_TESTS, lab_test
 
+FOLLOW, FIXED = "follow", "fixed"
+MEMBRANES = (FOLLOW, FIXED)          # LoadSettings.membrane
+
 
 @dataclass(frozen=True)
 class LoadSettings:
@@ -31,6 +34,12 @@ class LoadSettings:
     max_rate_multiple : rates above this multiple of the paper's are refused: the error-
                     against-run-time study (docs/study.md) finds x8 within 2% and results that
                     depend on the rate at x100 (set it higher to run such a test anyway)
+    membrane      : how a membrane's panels are driven (MEMBRANES): "follow", at every record
+                    their heights and z-centres follow the platens, their widths their distance
+                    from the axis, and each holds the confinement on its share of the deformed
+                    cylinder's surface (docs/failure.md, "Membrane that follows the specimen");
+                    "fixed", the panels keep their heights and z-centres and hold the
+                    confinement on their nominal areas (the runs before issue 16)
     """
 
     rate: float | None = None
@@ -43,6 +52,7 @@ class LoadSettings:
     iso_tolerance: float = 0.02
     iso_max_steps: int = 200_000
     max_rate_multiple: float = 20.0
+    membrane: str = "follow"
 
     def rate_for(self, test) -> float:
         """The platen speed of ``test`` (a name or a LabTest): ``rate``, else the paper's."""
@@ -84,3 +94,5 @@ class LoadSettings:
             raise InputError(f"servo_gain must be in (0, 1), got {self.servo_gain}")
         if self.record_every < 1:
             raise InputError("record_every must be >= 1")
+        if self.membrane not in MEMBRANES:
+            raise InputError(f"membrane must be one of {', '.join(MEMBRANES)}, got {self.membrane!r}")

@@ -13,7 +13,7 @@ from taichi_gcm.labtests import lab_test
 from taichi_gcm.engine.layouts import MAX_POINTS_PER_BOND
 from taichi_gcm.engine.schema import CRACKED_CONTACTS
 from taichi_gcm.engine.materials import SET_ASSEMBLY, Material, parameter_set
-from taichi_gcm.labtests.loading import LoadSettings
+from taichi_gcm.labtests.loading import MEMBRANES, LoadSettings
 from taichi_gcm.labtests.run import run_lab_test
 from taichi_gcm.studies.bounds import study_error_bound
 from taichi_gcm.provenance import call_repr, collect, resumed
@@ -39,11 +39,12 @@ class RunRequest:
     max_steps: int | None = None
     record_every: int = 100
     allow_fast_rate: bool = False
+    membrane: str = "follow"               # loading.MEMBRANES: a membrane that follows the specimen, or fixed
 
     def load_settings(self) -> LoadSettings:
         return LoadSettings(rate=self.rate, confinement=self.confinement_MPa * 1e6, stop_fraction=self.stop_fraction,
                             max_strain=self.max_strain, max_steps=self.max_steps, record_every=self.record_every,
-                            **(dict(max_rate_multiple=1e9) if self.allow_fast_rate else {}))
+                            membrane=self.membrane, **(dict(max_rate_multiple=1e9) if self.allow_fast_rate else {}))
 
 
 def resolve_material(params: str) -> Material:
@@ -140,6 +141,8 @@ def check_request(req: RunRequest, checkpoint_every: int | None = None) -> Check
     if req.max_steps is not None:
         _count("--max-steps", req.max_steps)
     _count("--record-every", req.record_every, 1, MAX_RECORD_EVERY)
+    if req.membrane not in MEMBRANES:
+        raise InputError(f"--membrane must be one of {', '.join(MEMBRANES)}, got {req.membrane!r}")
     if checkpoint_every is not None:
         _count("--checkpoint-every", checkpoint_every)
         if checkpoint_every % req.record_every:

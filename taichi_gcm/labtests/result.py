@@ -34,7 +34,7 @@ def assemble_result(scene, load, solver, history, wall_s: float, status: str, la
         res["peak_MPa"] = float(stress[ipk] / 1e6)
         res["strain_at_peak"] = float(strain[ipk])
         res.update(lab.results(strain, stress, history.column("lateral_strain"), history.column("load_N"),
-                               load.confinement))
+                               load.confinement, columns=history.columns()))
     res.update(_memory(m, solver))
     # the record the step kernel was compiled for (features.Features), with the scene's counts
     res["compiled_features"] = dict(solver.features.as_dict(), n_walls=m.n_walls,

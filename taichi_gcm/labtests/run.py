@@ -2,7 +2,8 @@
 
 ``run_lab_test(scene, load, out_dir)`` drives a LabScene (``scenes.labtest``) under its
 loading settings (``loading.LoadSettings``) and, with ``out_dir``, writes the run directory:
-``history.csv`` as it goes, ``run.log``, optional ``snapshots/`` and ``checkpoints/``, then
+``history.csv`` (and, with a confining membrane, ``membrane.csv``) as it goes, ``run.log``,
+optional ``snapshots/`` and ``checkpoints/``, then
 ``cracks.csv``, ``particles.npz`` and ``result.json`` (``result.assemble_result``) or
 ``INTERRUPTED.txt``. SIGINT / SIGTERM stop the loop at the next record (with a checkpoint
 when checkpoints are on). One process writes a run directory at a time (``rundir.locked``).
@@ -20,6 +21,7 @@ from taichi_gcm.errors import InputError, Interrupted
 from taichi_gcm.progress import Progress
 from taichi_gcm.provenance import call_repr, collect, command, runtime
 from taichi_gcm.rundir import locked
+from taichi_gcm.runformat import MEMBRANE_FILE, membrane_columns
 from taichi_gcm.runio import (HistoryWriter, SnapshotWriter, clear_snapshots, crack_log, write_cracks, write_json,
                      write_particles)
 from taichi_gcm.engine.solver import Solver
@@ -82,12 +84,16 @@ def _run_lab_test(scene: LabScene, load: LoadSettings = LoadSettings(), out_dir=
     driver = Driver(scene, solver, load, history, bar, stop, checkpointer, t0)
     if snapshot_every:
         driver.snapshots = SnapshotWriter(out, snapshot_every, scene.model.host["wall_kind"])
+    if out is not None and len(scene.membrane) and load.confinement > 0:
+        driver.membrane_log = HistoryWriter(out / MEMBRANE_FILE, membrane_columns(scene.membrane_levels))
     if resume is not None:
         try:
             restore_solver(solver, resume)
             driver.restore(resume)
         except BaseException:
             history.close()
+            if driver.membrane_log is not None:
+                driver.membrane_log.close()
             bar.done("failed: the checkpoint could not be restored")
             raise
         bar.offset_s = driver.elapsed_before
@@ -110,6 +116,8 @@ def _run_lab_test(scene: LabScene, load: LoadSettings = LoadSettings(), out_dir=
         for s, h in old.items():
             signal.signal(s, h)
         history.close()
+        if driver.membrane_log is not None:
+            driver.membrane_log.close()
     wall_s = driver.elapsed()
     result = assemble_result(scene, load, solver, history, wall_s, status, label or {})
     result["settings"]["arch"] = runtime()["arch"]           # the arch that ran, after any fallback

@@ -193,11 +193,13 @@ def panel_radius(position, normal) -> np.ndarray:
 def follow_geometry(scene: LabScene, position, normal, z_bottom: float, z_top: float) -> PanelGeometry:
     """The membrane that follows the specimen: with the platens at ``z_bottom`` and
     ``z_top`` and h = (z_top - z_bottom) / levels, the panels of level j span
-    [z_bottom + j h, z_bottom + (j + 1) h] (grown by PANEL_HEIGHT_OVERLAP) and a panel at
-    distance rho from the axis is rho tan(pi / sectors) PANEL_WIDTH_OVERLAP wide on each side
-    (a ring still closes around a bulging specimen); its contacted area is
-    (2 pi rho / sectors) h. ``position``, ``normal``: (n_panels, 3), the panels' current
-    reference points and inward normals."""
+    [z_bottom + j h, z_bottom + (j + 1) h] (grown by PANEL_HEIGHT_OVERLAP); each panel
+    reaches the corners where its plane meets its two neighbours' in the ring, grown by
+    PANEL_WIDTH_OVERLAP (``closing_half_width``: rho tan(pi / sectors) when they are at the
+    same distance rho from the axis), so a ring still closes around a specimen that bulges
+    unevenly; its contacted area is (2 pi rho / sectors) h. ``position``, ``normal``:
+    (n_panels, 3), the panels' current reference points and inward normals (wall order of
+    ``_add_membrane``: level by level, sectors counter-clockwise)."""
     n_s, n_l = scene.membrane_sectors, scene.membrane_levels
     position = np.asarray(position, float)
     rho = panel_radius(position, normal)
@@ -205,8 +207,20 @@ def follow_geometry(scene: LabScene, position, normal, z_bottom: float, z_top: f
     centre = position.copy()
     centre[:, 2] = z_bottom + (scene.panel_level + 0.5) * h
     return PanelGeometry(centre=centre, half1=np.full(len(rho), 0.5 * h * PANEL_HEIGHT_OVERLAP),
-                         half2=rho * np.tan(np.pi / n_s) * PANEL_WIDTH_OVERLAP,
+                         half2=closing_half_width(rho.reshape(n_l, n_s)).ravel() * PANEL_WIDTH_OVERLAP,
                          area=2 * np.pi * rho / n_s * h)
+
+
+def closing_half_width(rho) -> np.ndarray:
+    """Half width [m] a panel needs to reach the corners where its plane meets its two
+    neighbours' planes, for rings of panels at distances ``rho`` (levels, sectors) from the
+    axis, evenly spaced by D = 2 pi / sectors: along a panel at rho_i, its plane meets that of
+    a neighbour at rho_j at (rho_j - rho_i cos D) / sin D from its centre (rho tan(D / 2)
+    when rho_j = rho_i); the larger of the two corners, and no less than rho_i tan(D / 2)."""
+    rho = np.asarray(rho, float)
+    step = 2 * np.pi / rho.shape[-1]
+    corners = [(np.roll(rho, k, axis=-1) - rho * np.cos(step)) / np.sin(step) for k in (1, -1)]
+    return np.maximum(rho * np.tan(0.5 * step), np.maximum(*corners))
 
 
 def contacted_area(scene: LabScene, position, normal, half1, z_bottom: float, z_top: float) -> np.ndarray:
