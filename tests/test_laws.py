@@ -89,9 +89,11 @@ def test_wall_overlap_and_contact():
     o = call(_wall, [[0, 0, 0.9e-3, r, 0, 0, kmod],           # unbounded plane: overlap 0.1 mm
                      [0, 0, 1.1e-3, r, 0, 0, kmod],           # apart
                      [2e-3, 0, 0.9e-3, r, 1e-3, 0, kmod],     # off a bounded panel (half extent 1 mm)
-                     [0.5e-3, 0, 0.9e-3, r, 1e-3, 1e-3, kmod]], 3)
+                     [0.5e-3, 0, 0.9e-3, r, 1e-3, 1e-3, kmod],
+                     [0.5e-3, 0, -0.2e-3, r, 1e-3, 1e-3, kmod],   # centre behind a bounded panel
+                     [0.5e-3, 0, -0.2e-3, r, 0, 0, kmod]], 3)     # behind an unbounded plane
     kw = kmod * math.pi * r                                   # k_w = factor E_c pi R (SPEC §5)
-    assert o[:, 0] == pytest.approx([1e-4, 0, 0, 1e-4], rel=1e-12, abs=0)
+    assert o[:, 0] == pytest.approx([1e-4, 0, 0, 1e-4, 0, 1.2e-3], rel=1e-12, abs=0)
     assert o[0, 2] == kw and o[0, 1] == pytest.approx(kw * 1e-4, rel=1e-12)
 
 

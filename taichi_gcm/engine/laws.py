@@ -413,13 +413,19 @@ def unbonded_force(kn: f64, ks: f64, mu: f64, overlap: f64, n: vec3, fs: vec3, v
 # ---------------------------------------------------------------------- wall
 @ti.func
 def wall_overlap(x: vec3, r: f64, wx: vec3, wn: vec3, e1: vec3, e2: vec3, h1: f64, h2: f64) -> f64:
-    """Overlap [m] of a sphere with a planar wall (0 if apart or off a bounded panel)."""
+    """Overlap [m] of a sphere with a planar wall (0 if apart or off a bounded panel). A
+    bounded panel is one-sided: a sphere whose centre is behind its plane (one that came
+    round its edge, e.g. a loose particle drifting between two rings of a membrane) does
+    not touch it; counting the whole overlap would push it with the force of more than a
+    radius of overlap (a runaway blow-up at ~5% strain at 40 MPa, docs/failure.md)."""
     rel = x - wx
     ov = r - rel.dot(wn)
     if ov > 0.0:
         if h1 > 0.0 and ti.abs(rel.dot(e1)) > h1:
             ov = 0.0
         if h2 > 0.0 and ti.abs(rel.dot(e2)) > h2:
+            ov = 0.0
+        if (h1 > 0.0 or h2 > 0.0) and ov > r:
             ov = 0.0
     return ti.max(ov, 0.0)
 
