@@ -150,12 +150,12 @@ def stored_energy(solver) -> np.ndarray:
     return out.to_numpy()
 
 
-def compression_across_gaps(solver) -> dict:
+def compression_across_gaps(solver, stored=None) -> dict:
     """The share of all compressive point force now carried by cracked points whose particle
     surfaces are apart (``U`` below the pair's initial gap): with ``cracked_contact = "bond"``
     the force pushed across empty space (SPEC §2); 0 with ``"surface"`` by construction.
     Returns dict(share, force_N, total_N)."""
-    s = stored_energy(solver).sum(axis=0)
+    s = (stored_energy(solver) if stored is None else stored).sum(axis=0)
     total, gap = float(s[FN_ALL]), float(s[FN_GAP])
     return dict(share=gap / total if total > 0 else 0.0, force_N=gap, total_N=total)
 
@@ -180,8 +180,9 @@ def start(solver) -> None:
     solver.state.nd["particle"].from_numpy(data)
 
 
-def budget(solver) -> dict:
-    """The energy budget now [J] (TERMS) and ``residual = (W - sum) / W`` (NaN while W = 0)."""
+def budget(solver, stored=None) -> dict:
+    """The energy budget now [J] (TERMS) and ``residual = (W - sum) / W`` (NaN while W = 0);
+    ``stored``: ``stored_energy(solver)`` if the caller has it already."""
     check_energy(solver.model)
     m, st = solver.model, solver.state
     part = st.nd["particle"].to_numpy()[: m.n_particles]
@@ -198,7 +199,7 @@ def budget(solver) -> dict:
     half -= 0.5 * dt * float(np.sum(part[driven, S.P_F] * part[driven, S.P_V]) +
                              np.sum(part[driven, S.P_M] * part[driven, S.P_W]))
     work = (float(load[:, S.WL_WORK].sum()) if m.n_walls else 0.0) + float(part[:, S.P_E0, 1].sum()) + half
-    e = stored_energy(solver)[:, :FN_ALL].sum(axis=0)
+    e = (stored_energy(solver) if stored is None else stored)[:, :FN_ALL].sum(axis=0)
     out = dict(boundary_work=work, strain_intact=float(e[E_INTACT]), strain_cracked=float(e[E_CRACKED]),
                strain_contacts=float(e[E_CONTACTS]), strain_walls=float(e[E_WALLS]),
                strain_initial=float(part[:, S.P_E0, 0].sum()), kinetic=float(part[:, S.P_E, 1].sum()),
