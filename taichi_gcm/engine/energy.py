@@ -48,8 +48,11 @@ def _point_energy(law: ti.template(), consts, w, U, e, j, dt, state, point_f: ti
 
 @ti.func
 def _point_energy_history(law: ti.template(), consts, w, U, e, j, dt, state, point_f: ti.template()):
+    h = vec2(0.0, 0.0)
+    if state == S.POINT_SOFTENING:
+        h = vec2(point_f[e, j, S.PT_D], point_f[e, j, S.PT_WP])
     fn, _, _, _, energy, _ = law.point(consts, w, U, vec2(point_f[e, j, S.PT_FS], point_f[e, j, S.PT_FT]), 0.0,
-                                       0.0, dt, state, vec2(point_f[e, j, S.PT_D], point_f[e, j, S.PT_WP]))
+                                       0.0, dt, state, h)
     return fn, energy
 
 
@@ -69,8 +72,8 @@ def make_stored(hot):
                wall_geom: nd_v3_2, wall_const: nd_f2, contact_const: nd_f, dt: f64, features: ti.template(),
                particle: hot.v3_2, point_f: hot.f3, point_int: hot.i3, wall: nd_v3_2, contact_pair: nd_i2,
                contact_vec: nd_v3_2, contact_csr: nd_i, wall_lists: nd_i, gaps: nd_f, out: nd_f2):
-        """Per particle: the elastic energy [J] of its bonds where it is A (intact points;
-        cracked points), of its unbonded contacts where it is i, and of its wall contacts;
+        """Per particle: the elastic energy [J] of its bonds where it is A (intact and softening
+        points; cracked and slit points), of its unbonded contacts where it is i, and of its wall contacts;
         the compressive force of its bonds' points (all; cracked ones with ``U < gaps[e]``,
         the bond's initial surface gap)."""
         n_particles = particle.shape[0]
@@ -89,7 +92,7 @@ def make_stored(hot):
                             fn, energy = point_energy(features.bond_law, consts, layout[j, S.LY_W], U, e, j, dt,
                                                       state, point_f)
                             fn_all += ti.max(fn, 0.0)
-                            if state == S.POINT_INTACT:
+                            if state == S.POINT_INTACT or state == S.POINT_SOFTENING:
                                 intact += energy[2]
                             else:
                                 cracked += energy[2]

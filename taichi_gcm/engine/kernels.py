@@ -52,13 +52,21 @@ def law_point(e, j, consts, wj, U, vs, vt, dt, law: ti.template(), point_f: ti.t
 @ti.func
 def law_point_history(e, j, consts, wj, U, vs, vt, dt, law: ti.template(), point_f: ti.template(),
                       point_int: ti.template()):
-    """``law_point`` of a law with a point history (laws.BondLaw.history): it reads and
-    writes back point_f (PT_D, PT_WP), the columns only its scenes allocate."""
+    """``law_point`` of a law with a point history (laws.BondLaw.history), the columns point_f
+    (PT_D, PT_WP) only its scenes allocate: read only for a POINT_SOFTENING point (an intact
+    one has none: zeros), written only where the point softens or cracks; a point that starts
+    softening gets its state here (a crack's is written by the caller, with its record)."""
+    state0 = point_int[e, j, PI_STATE]
+    h = vec2(0.0, 0.0)
+    if state0 == POINT_SOFTENING:
+        h = vec2(point_f[e, j, PT_D], point_f[e, j, PT_WP])
     Fn, fs, state, cracked, energy, h = law.point(consts, wj, U, vec2(point_f[e, j, PT_FS], point_f[e, j, PT_FT]),
-                                                  vs, vt, dt, point_int[e, j, PI_STATE],
-                                                  vec2(point_f[e, j, PT_D], point_f[e, j, PT_WP]))
-    point_f[e, j, PT_D] = h[0]
-    point_f[e, j, PT_WP] = h[1]
+                                                  vs, vt, dt, state0, h)
+    if state == POINT_SOFTENING or cracked != 0:
+        point_f[e, j, PT_D] = h[0]
+        point_f[e, j, PT_WP] = h[1]
+        if state != state0 and cracked == 0:
+            point_int[e, j, PI_STATE] = state
     return Fn, fs, state, cracked, energy
 
 

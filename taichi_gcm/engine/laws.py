@@ -266,7 +266,8 @@ class BondLaw:
     push again (``CRACKED_CONTACTS``, SPEC §2).
 
     ``history``: the law carries a per-point history, point_f ``(PT_D, PT_WP)`` (allocated only
-    where ``Features.softening``): its ``point`` then takes it as a ninth argument ``h`` (vec2)
+    where ``Features.softening``): its ``point`` then takes it as a ninth argument ``h`` (vec2;
+    zeros unless the point is POINT_SOFTENING, the only state whose history the callers read)
     and returns it, updated, as a sixth result, ``(Fn, Fs, state, cracked_now, energy, h)``;
     the callers (kernels.bond_point, energy's stored-energy kernel) choose the call form under
     ``ti.static``, so the laws without history compile as before."""

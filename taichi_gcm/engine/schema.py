@@ -120,11 +120,11 @@ ARRAYS = (
     Array("point_f", "state", "point", ("M", "P", "COLS"), "f64", 0, "PT", (
         C("U", "m", "accumulated normal approach (compression > 0)"), C("FS", "N", "shear force along s"),
         C("FT", "N", "shear force along t"),
-        C("D", "-", "softening damage D in [0, 1] (1: cracked)", feature="softening"),
+        C("D", "-", "softening damage D in [0, 1] (1: cracked; read only in POINT_SOFTENING)", feature="softening"),
         C("WP", "m", "plastic crack opening of the softening law (>= 0)", feature="softening")),
           "per-point forces", hot=True),
     Array("point_int", "state", "point", ("M", "P", "COLS"), "i32", 0, "PI", (
-        C("STATE", "-", "POINT_INTACT / POINT_TENSION / POINT_SHEAR / POINT_SLIT"),
+        C("STATE", "-", "POINT_INTACT / POINT_TENSION / POINT_SHEAR / POINT_SLIT / POINT_SOFTENING"),
         C("STEP", "step", "step of the crack (-1 intact)")), "per-point crack state", hot=True),
     Array("wall", "state", "wall", ("W", "COLS"), "f64", 3, "W", (
         C("X", "m", "position"), C("V", "m/s", "velocity"), C("XREF", "m", "position at the last rebuild")),
@@ -170,6 +170,9 @@ POINT_INTACT, POINT_TENSION, POINT_SHEAR = 0, 1, 2
 # it as cracked (compression and friction only), but it never cracks, so it is never counted
 # or logged as a crack (crack counts come from state transitions, kernels.bond_point)
 POINT_SLIT = 3
+# a point of the softening law past its strength, not yet cracked (0 < D < 1): the only state
+# whose history (point_f PT_D, PT_WP) is read; a POINT_INTACT point has D = 0 and w_p = 0
+POINT_SOFTENING = 4
 POINT_CRACKED = (POINT_TENSION, POINT_SHEAR)     # the states that are cracks
 # where a cracked point of a gapped pair pushes again (SPEC §2; laws.BondLaw.cracked_contact):
 # "bond", on the bond's reference U = 0 (lattice-style closure through the cement); "surface",

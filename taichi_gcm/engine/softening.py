@@ -26,6 +26,9 @@ and cohesion ``Fs`` (eq. 19-20, weighted, SPEC §2) and friction ``mu``:
   ``a``, ``b`` over the envelope and ``p = 1 / (kn w_c1)``, ``q = 1 / (ks w_c2)`` of the active
   branches (no lag of a step, no iteration; a branch that the shrinking envelope activates
   within the step is added and the step solved again);
+* a point past its strength is POINT_SOFTENING (not a crack: neither logged nor counted); only
+  such a point's history is read and written (kernels.law_point_history), so the intact
+  points of a softening scene cost what the brittle law's do, plus a few flops;
 * when ``D`` reaches 1 within a step, or the point cannot soften (``1 - p Fnt - q Fs <= 0``: the
   elastic energy a point holds at its strength, ``sigma_t^2 d0 / (2 E_c)`` per unit area in
   mode I, exceeds ``G_f``, a snap-back no point under displacement control can follow; or
@@ -44,9 +47,10 @@ friction term stays whole while the cohesion softens; and the stored energy is t
 Energy per step (laws' ``(released, slipped, stored)``): a softening step releases the work
 of the cohesion along its envelope, ``(dw Fnt + ds Fs) (1 - D - dD / 2)`` (exact: the envelope
 is linear over the step), and slips ``ds mu <Fn>`` (friction); so a pulled or sheared point
-releases ``G_f w_j pi Rb^2`` in all, to round-off. The step it cracks releases, as the
-brittle point's, its trial elastic energy minus the cracked point's; a cracked point slips
-its trial shear energy minus the returned one.
+releases ``G_f w_j pi Rb^2`` in all, to round-off. The step it cracks loses, as the brittle
+point's, its trial elastic energy minus the cracked point's, of which the friction ``mu Fn``
+times the slip of that return is slipped and the rest released; a cracked point slips its
+trial shear energy minus the returned one.
 """
 import taichi as ti
 
@@ -84,8 +88,8 @@ def softening_point_law(U, fs, state, h, kn, ks, fnt, fs_j, mu, wc1, wc2, fnc, g
     """The softening local-point law (module docstring).
 
     U, fs  : accumulated approach [m] (compression > 0), trial shear force in the bond frame [N]
-    state  : POINT_INTACT (intact or softening) / POINT_TENSION / POINT_SHEAR / POINT_SLIT
-    h      : the point's history (D [-], w_p [m]) before the step
+    state  : POINT_INTACT / POINT_SOFTENING / POINT_TENSION / POINT_SHEAR / POINT_SLIT
+    h      : the point's history (D [-], w_p [m]) before the step (zeros for POINT_INTACT)
     kn, ks : the point's stiffnesses [N/m]; fnt, fs_j : its tensile strength and cohesion [N]
     wc1, wc2 : critical opening and slip [m] (0: brittle in that mode); fnc : the cap [N]
     gap, surface : where a cracked point pushes again (laws.point_law)
@@ -97,7 +101,7 @@ def softening_point_law(U, fs, state, h, kn, ks, fnt, fs_j, mu, wc1, wc2, fnc, g
     fn_trial, fs_trial = Fn, fs
     cracked_now = 0
     released, slipped = 0.0, 0.0
-    if state == S.POINT_INTACT:
+    if state == S.POINT_INTACT or state == S.POINT_SOFTENING:
         press = ti.max(Fn, 0.0)
         if ti.static(cap):
             press = ti.min(press, fnc)
@@ -132,7 +136,8 @@ def softening_point_law(U, fs, state, h, kn, ks, fnt, fs_j, mu, wc1, wc2, fnc, g
                 released = (dw * fnt + ds * fs_j) * (1.0 - D - 0.5 * x)
                 slipped = ds * fric
                 D += x
-    if state != S.POINT_INTACT:
+                state = S.POINT_SOFTENING
+    if state != S.POINT_INTACT and state != S.POINT_SOFTENING:
         Fn = kn * U
         if ti.static(surface):
             Fn = kn * (U - gap)
@@ -146,7 +151,10 @@ def softening_point_law(U, fs, state, h, kn, ks, fnt, fs_j, mu, wc1, wc2, fnc, g
                 fs = fs * (limit / m)
         lost = fs_trial.norm_sqr() - fs.norm_sqr()
         if cracked_now != 0:
-            released = 0.5 * (fn_trial * fn_trial - Fn * Fn) / kn + 0.5 * lost / ks
+            # the friction that resists the slip of the crack's own return is friction work
+            if limit > 0.0 and lost > 0.0:
+                slipped = limit * (fs_trial.norm() - fs.norm()) / ks
+            released = 0.5 * (fn_trial * fn_trial - Fn * Fn) / kn + 0.5 * lost / ks - slipped
         elif lost > 0.0:
             slipped = 0.5 * lost / ks
     return Fn, fs, state, cracked_now, vec2(D, wp), vec2(released, slipped)
