@@ -33,6 +33,8 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+from taichi_gcm.engine.schema import POINT_CRACKED
+
 from . import scene
 from .meshes import segment_lines, square_quads
 from .run_io import (
@@ -44,12 +46,18 @@ PVD_NAME = "crack_growth.pvd"
 PARTS = ("particles", "bonds", "walls", "cracks")
 
 
+def is_crack(point_state: np.ndarray) -> np.ndarray:
+    """Which points are cracks (POINT_CRACKED), of an (M, P) point-state array."""
+    return np.isin(point_state, POINT_CRACKED)
+
+
 def particle_damage(bonds: np.ndarray, point_state: np.ndarray, n_particles: int) -> np.ndarray:
     """(N,) cracked fraction of each particle's bond points.
 
-    bonds: (M, 2) particle indices; point_state: (M, P) int (0 intact, else cracked).
+    bonds: (M, 2) particle indices; point_state: (M, P) int (engine.schema POINT_*: 1 tension
+    and 2 shear cracks; 0 intact, 3 slit (unbonded from the start) and 4 softening are no cracks).
     """
-    cracked = np.count_nonzero(point_state, axis=1).astype(float)
+    cracked = np.count_nonzero(is_crack(point_state), axis=1).astype(float)
     per_bond = float(point_state.shape[1])
     num = np.bincount(bonds.ravel(), weights=np.repeat(cracked, 2), minlength=n_particles)
     den = np.bincount(bonds.ravel(), minlength=n_particles) * per_bond
@@ -84,7 +92,7 @@ def state_meshes(state: dict, x_initial: np.ndarray, bonds: np.ndarray, geometry
 
     bond_mesh = pv.PolyData(x, lines=segment_lines(bonds)) if bonds.size else pv.PolyData(x)
     if bonds.size:
-        n_cracked = np.count_nonzero(ps, axis=1)
+        n_cracked = np.count_nonzero(is_crack(ps), axis=1)
         bond_mesh.cell_data["n_intact"] = (ps.shape[1] - n_cracked).astype(np.int32)
         bond_mesh.cell_data["n_cracked"] = n_cracked.astype(np.int32)
         bond_mesh.cell_data["n_tension"] = np.count_nonzero(ps == 1, axis=1).astype(np.int32)

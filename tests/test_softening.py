@@ -281,3 +281,27 @@ def test_slit_points_carry_no_tension_coulomb_friction_only_and_are_no_cracks():
     assert sum(sv.crack_counts()) == int((~slit).sum())
     assert np.all(sv.state.numpy("point_int")[0, slit, K.PI_STATE] == K.POINT_SLIT)
     assert sv.energy()["friction_points"] > 0
+
+
+def test_readers_of_point_states_do_not_count_slits_or_softening_points_as_cracks():
+    from taichi_gcm.render.vtk_out import particle_damage
+    bonds = np.array([[0, 1], [1, 2]])
+    states = np.array([[K.POINT_SLIT, K.POINT_SOFTENING, K.POINT_TENSION, 0],
+                       [K.POINT_SHEAR, K.POINT_SLIT, K.POINT_SLIT, 0]], np.int8)
+    np.testing.assert_allclose(particle_damage(bonds, states, 3), [1 / 4, 2 / 8, 1 / 4])
+
+
+@pytest.mark.parametrize("change, words", [
+    (dict(G_f1=-1.0), "G_f1 must be a finite number >= 0"), (dict(G_f2=math.inf), "G_f2 must be a finite"),
+    (dict(slit_fraction=1.0), "slit_fraction must be a number in [0, 1)"),
+    (dict(slit_fraction=-0.2), "slit_fraction must be"), (dict(sigma_c=0.0), "sigma_c must be a finite number > 0"),
+])
+def test_material_refuses_bad_softening_parameters(change, words):
+    from taichi_gcm.errors import InputError
+    with pytest.raises(InputError, match=re_escape(words)):
+        A1.with_(**change)
+
+
+def re_escape(text):
+    import re
+    return re.escape(text)
