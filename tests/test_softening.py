@@ -253,6 +253,22 @@ def test_slit_fraction_is_as_asked_and_seeded():
     assert np.all(slit_points(10, 5, 0.0, seed=7) == K.POINT_INTACT)
 
 
+def test_gapped_bonds_left_wholly_unbonded_as_asked():
+    n_bonds = 4000
+    gapped = np.arange(n_bonds) % 3 != 0
+    states = slit_points(n_bonds, 5, 0.0, 3, gapped, 0.4)
+    whole = np.all(states == K.POINT_SLIT, axis=1)
+    assert np.all(states[~gapped] == K.POINT_INTACT) and np.all(whole | (states == K.POINT_INTACT).all(1))
+    n, k = int(gapped.sum()), int(whole.sum())
+    assert abs(k - 0.4 * n) < 4 * math.sqrt(n * 0.4 * 0.6)
+    # through the builder: a pair 1 um apart is gapped, a touching one is not
+    mat = A1.with_(slit_gapped_fraction=1.0)
+    for d0, slit in ((2 * R + 1e-6, True), (2 * R, False)):
+        sv = make_pair(mat, "gcm5", d0=d0)
+        assert np.all((sv.state.numpy("point_int")[0, :, K.PI_STATE] == K.POINT_SLIT) == slit)
+        assert sv.features.bond_law is laws.GCM                 # partial bonding alone: the brittle law
+
+
 def test_slit_points_carry_no_tension_coulomb_friction_only_and_are_no_cracks():
     mat = A1.with_(slit_fraction=0.4, name="slits")
     sv = make_pair(mat, "rings(3,8)", seed=3, energy=True)
@@ -295,6 +311,7 @@ def test_readers_of_point_states_do_not_count_slits_or_softening_points_as_crack
     (dict(G_f1=-1.0), "G_f1 must be a finite number >= 0"), (dict(G_f2=math.inf), "G_f2 must be a finite"),
     (dict(slit_fraction=1.0), "slit_fraction must be a number in [0, 1)"),
     (dict(slit_fraction=-0.2), "slit_fraction must be"), (dict(sigma_c=0.0), "sigma_c must be a finite number > 0"),
+    (dict(slit_gapped_fraction=1.5), "slit_gapped_fraction must be a number in [0, 1]"),
 ])
 def test_material_refuses_bad_softening_parameters(change, words):
     from taichi_gcm.errors import InputError

@@ -266,7 +266,8 @@ class ModelBuilder:
             c = bond_law_for(mat).constants(mat, r[a], r[b], d0, lay)
             all_pairs.append(pairs); consts.append(c); ns.append(n)
             ss.append(perpendicular_axes(n, np.random.default_rng(seed)))
-            slits.append(slit_points(len(pairs), len(lay), mat.slit_fraction, seed))
+            gapped = d0 > r[a] + r[b]
+            slits.append(slit_points(len(pairs), len(lay), mat.slit_fraction, seed, gapped, mat.slit_gapped_fraction))
         bonds = np.concatenate(all_pairs)
         key = np.minimum(bonds[:, 0], bonds[:, 1]) * N + np.maximum(bonds[:, 0], bonds[:, 1])
         if len(np.unique(key)) != len(key):
@@ -280,15 +281,19 @@ class ModelBuilder:
 SLIT_STREAM = 17
 
 
-def slit_points(n_bonds: int, n_points: int, fraction: float, seed: int) -> np.ndarray:
+def slit_points(n_bonds: int, n_points: int, fraction: float, seed: int, gapped=None,
+                gapped_fraction: float = 0.0) -> np.ndarray:
     """Initial point states (n_bonds, n_points) int32 of partial bonding: each local point
-    independently unbonded (schema.POINT_SLIT) with probability ``fraction``, drawn from
-    ``seed`` (the scene's) on a stream of its own; all POINT_INTACT for ``fraction = 0``
-    (no draw at all: the brittle scenes are untouched)."""
+    independently unbonded (schema.POINT_SLIT) with probability ``fraction``, and each bond
+    flagged in ``gapped`` (n_bonds,) bool wholly unbonded with probability ``gapped_fraction``,
+    drawn from ``seed`` (the scene's) on a stream of its own; all POINT_INTACT when both
+    fractions are 0 (no draw at all: the brittle scenes are untouched)."""
     states = np.full((n_bonds, n_points), K.POINT_INTACT, np.int32)
-    if fraction > 0:
-        draw = np.random.default_rng((int(seed), SLIT_STREAM)).random((n_bonds, n_points))
-        states[draw < fraction] = K.POINT_SLIT
+    if fraction > 0 or gapped_fraction > 0:
+        rng = np.random.default_rng((int(seed), SLIT_STREAM))
+        states[rng.random((n_bonds, n_points)) < fraction] = K.POINT_SLIT
+        if gapped is not None:
+            states[np.asarray(gapped, bool) & (rng.random(n_bonds) < gapped_fraction)] = K.POINT_SLIT
     return states
 
 

@@ -39,6 +39,8 @@ class Material:
                 0 and 0 without a cap: the paper's brittle law, bit for bit)
     slit_fraction : fraction of local points that start unbonded (POINT_SLIT: compression
                 and friction only), drawn per point from the scene seed, in [0, 1)
+    slit_gapped_fraction : fraction of the gapped bonds (spheres apart when bonded,
+                d0 > R_A + R_B) left wholly unbonded (every point POINT_SLIT), in [0, 1]
     sigma_c   : compressive cap [Pa] of the friction term of the intact points' shear
                 strength, ``Fs_j + mu min(Fn_j, sigma_c w_j pi Rb^2)`` (None: no cap)
     """
@@ -55,6 +57,7 @@ class Material:
     G_f2: float = 0.0
     slit_fraction: float = 0.0
     sigma_c: float | None = None
+    slit_gapped_fraction: float = 0.0
 
     def __post_init__(self):
         for key in ("E_tension", "E_compression", "eta", "sigma_t", "tau", "density"):
@@ -70,6 +73,9 @@ class Material:
         f = self.slit_fraction
         if isinstance(f, bool) or not isinstance(f, (int, float)) or not math.isfinite(f) or not 0 <= f < 1:
             raise InputError(f"material {self.name!r}: slit_fraction must be a number in [0, 1), got {f!r}")
+        g = self.slit_gapped_fraction
+        if isinstance(g, bool) or not isinstance(g, (int, float)) or not math.isfinite(g) or not 0 <= g <= 1:
+            raise InputError(f"material {self.name!r}: slit_gapped_fraction must be a number in [0, 1], got {g!r}")
         c = self.sigma_c
         if c is not None and (isinstance(c, bool) or not isinstance(c, (int, float)) or not math.isfinite(c) or c <= 0):
             raise InputError(f"material {self.name!r}: sigma_c must be a finite number > 0 [Pa] or None, got {c!r}")
@@ -95,7 +101,8 @@ PARAMETER_FILE = package_dir("taichi_gcm.specimens") / "lac_du_bonnet.toml"
 FILE_UNITS = {"E_tension_GPa": ("E_tension", 1e9), "E_compression_GPa": ("E_compression", 1e9),
               "eta": ("eta", 1.0), "sigma_t_MPa": ("sigma_t", 1e6), "tau_MPa": ("tau", 1e6), "mu": ("mu", 1.0),
               "density_kg_m3": ("density", 1.0), "G_f1_J_m2": ("G_f1", 1.0), "G_f2_J_m2": ("G_f2", 1.0),
-              "slit_fraction": ("slit_fraction", 1.0), "sigma_c_MPa": ("sigma_c", 1e6)}
+              "slit_fraction": ("slit_fraction", 1.0), "sigma_c_MPa": ("sigma_c", 1e6),
+              "slit_gapped_fraction": ("slit_gapped_fraction", 1.0)}
 
 
 def _table1() -> dict:

@@ -17,8 +17,9 @@ A specimen file has one ``[specimen]`` table::
 
 The parameter-set file ``specimens/lac_du_bonnet.toml`` holds the paper's Table 1 sets
 (SPEC section 6) as tables ``[GCM-A1]`` etc., and the softening sets ``[GCM-S1]`` ... whose
-optional keys ``G_f1_J_m2``, ``G_f2_J_m2`` (fracture energies), ``slit_fraction`` and
-``sigma_c_MPa`` (compressive cap) are the softening law's (docs/engine.md). Unknown keys, missing keys, wrong types,
+optional keys ``G_f1_J_m2``, ``G_f2_J_m2`` (fracture energies), ``slit_fraction``,
+``slit_gapped_fraction`` (partial bonding) and ``sigma_c_MPa`` (compressive cap) are the
+softening law's (docs/engine.md). Unknown keys, missing keys, wrong types,
 non-finite or implausible values are :class:`InputError` naming the file and the key.
 """
 from __future__ import annotations
@@ -158,6 +159,7 @@ _SET_KEYS = {
     "G_f1_J_m2": ("float", 1.0, None),
     "G_f2_J_m2": ("float", 1.0, None),
     "slit_fraction": ("float", 1.0, None),
+    "slit_gapped_fraction": ("float", 1.0, None),
     "sigma_c_MPa": ("float", 1e6, (1e-3, 10_000.0)),
 }
 FRACTURE_ENERGY_J_M2 = (0.0, 1e6)     # above: most likely a unit mistake
@@ -297,12 +299,16 @@ def load_parameter_sets(path=PARAMETER_FILE) -> dict[str, Material]:
                 raise InputError(f"{path}: [{name}] {key} must be in [{lo:g}, {hi:g}] J/m2, got {v[key]:g}")
         if "slit_fraction" in v and not 0 <= v["slit_fraction"] < 1:
             raise InputError(f"{path}: [{name}] slit_fraction must be in [0, 1), got {v['slit_fraction']:g}")
+        if "slit_gapped_fraction" in v and not 0 <= v["slit_gapped_fraction"] <= 1:
+            raise InputError(f"{path}: [{name}] slit_gapped_fraction must be in [0, 1], "
+                             f"got {v['slit_gapped_fraction']:g}")
         try:
             sets[name] = Material(E_tension=v["E_tension_GPa"], E_compression=v["E_compression_GPa"],
                                   eta=v["eta"], sigma_t=v["sigma_t_MPa"], tau=v["tau_MPa"], mu=v["mu"],
                                   density=v.get("density_kg_m3", 2650.0), name=name,
                                   G_f1=v.get("G_f1_J_m2", 0.0), G_f2=v.get("G_f2_J_m2", 0.0),
-                                  slit_fraction=v.get("slit_fraction", 0.0), sigma_c=v.get("sigma_c_MPa"))
+                                  slit_fraction=v.get("slit_fraction", 0.0), sigma_c=v.get("sigma_c_MPa"),
+                                  slit_gapped_fraction=v.get("slit_gapped_fraction", 0.0))
         except InputError as exc:
             raise InputError(f"{path}: [{name}] {exc}") from None
     return sets
