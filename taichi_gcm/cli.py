@@ -84,6 +84,12 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--membrane", default="follow", choices=("follow", "fixed"),
                      help="triaxial membrane: follow (panels follow the platens and hold the confinement on "
                      "their contacted area, the default) or fixed (the panels of the runs before issue 16)")
+    run.add_argument("--rate-control", default="fixed", choices=("fixed", "adaptive"),
+                     help="fixed: the platen at --rate throughout (default); adaptive: up to 8x --rate while the "
+                     "specimen is quiet and balanced, --rate from its first crack on (docs/performance.md)")
+    run.add_argument("--energy", action="store_true",
+                     help="keep the energy budget (boundary work, strain, kinetic, damping, friction, released): "
+                     "energy.csv, result.json energy, the residual in history.csv (costs ~5-10%% per step)")
     run.add_argument("--alpha", type=float, default=0.7, help="local damping coefficient (default 0.7)")
     run.add_argument("--stop-fraction", type=float, default=0.7, help="stop below this fraction of peak")
     run.add_argument("--max-strain", type=_positive(float, "--max-strain"), default=None,
@@ -222,7 +228,8 @@ def _run(args) -> int:
                          cracked_contact=args.cracked_contact, rate=args.rate,
                          alpha=args.alpha, stop_fraction=args.stop_fraction, max_strain=args.max_strain,
                          max_steps=args.max_steps, record_every=args.record_every,
-                         allow_fast_rate=args.allow_fast_rate, membrane=args.membrane)
+                         allow_fast_rate=args.allow_fast_rate, membrane=args.membrane,
+                         rate_control=args.rate_control, energy=args.energy)
     out = _out_dir(args.out) if args.out is not None else default_run_dir(args.test, args.params)
     # one implementation with taichi_gcm.run_test: every input checked before Taichi or genesis
     result = run_in_dir(request, out, arch=args.arch, threads=args.threads, progress=not args.no_progress,

@@ -29,7 +29,7 @@ from taichi_gcm.errors import InputError
 
 LOCK_NAME = ".taichi-gcm.lock"
 # what a run (and `taichi-gcm render`) writes into its directory
-RUN_FILES = ("result.json", "history.csv", "membrane.csv", "cracks.csv", "particles.npz", "run.log",
+RUN_FILES = ("result.json", "history.csv", "membrane.csv", "energy.csv", "cracks.csv", "particles.npz", "run.log",
              "INTERRUPTED.txt", "FAILED.txt", "stress_strain.png", "load_displacement.png", "crack_counts.png",
              "crack_growth.gif", "crack_growth.mp4")
 RUN_PATTERNS = ("crack_*.png",)

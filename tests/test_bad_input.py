@@ -272,6 +272,8 @@ RUN_CASES = {
     "confinement-in-pa": (TRI + ["--confinement", "5e6"], "implausible: give it in MPa"),
     "membrane-unknown": (TRI + ["--membrane", "sideways"], "argument --membrane: invalid choice: 'sideways'"),
     "membrane-empty": (TRI + ["--membrane", ""], "argument --membrane: invalid choice: ''"),
+    "rate-control-unknown": (TRI + ["--rate-control", "fast"], "argument --rate-control: invalid choice: 'fast'"),
+    "cracked-contact-unknown": (TRI + ["--cracked-contact", "glue"], "argument --cracked-contact: invalid choice: 'glue'"),
     "confinement-above-strength": (TRI + ["--confinement", "800"], "--confinement 800 MPa is far above"),
     "confinement-uniaxial": (RUN + ["--confinement", "5"], "only applied in the triaxial test"),
     "confinement-brazilian": (BRA + ["--confinement", "5"], "only applied in the triaxial test"),

@@ -113,11 +113,18 @@ def test_strain_caps_default_per_test_and_a_shorter_capped_run_is_redone(tmp_pat
     for status, cap, reused in [("strain cap", 0.02, False), ("strain cap", 0.06, True),
                                 ("strain cap", 0.08, True), ("post-peak", 0.02, True)]:
         (tmp_path / "result.json").write_text(json.dumps(dict(base, status=status,
-                                                              load_settings=dict(max_strain=cap))))
+                                                              load_settings=dict(max_strain=cap, membrane="follow"))))
         assert (finished_result(req, tmp_path) is not None) == reused, (status, cap)
     (tmp_path / "result.json").write_text(json.dumps(dict(base, status="strain cap",
-                                                          load_settings=dict(max_strain=0.02))))
+                                                          load_settings=dict(max_strain=0.02, membrane="follow"))))
     assert finished_result(replace(req, max_strain=0.02), tmp_path) is not None
+    # other model or loading choices are other runs: a fixed membrane (or a run from before
+    # the membrane followed), the other cracked contact, adaptive loading
+    for other in (dict(load_settings=dict(max_strain=0.06)), dict(load_settings=dict(max_strain=0.06, membrane="fixed")),
+                  dict(load_settings=dict(max_strain=0.06, membrane="follow"), cracked_contact="surface"),
+                  dict(load_settings=dict(max_strain=0.06, membrane="follow"), rate_control="adaptive")):
+        (tmp_path / "result.json").write_text(json.dumps(dict(base, status="post-peak", **other)))
+        assert finished_result(req, tmp_path) is None, other
 
 
 def test_secant_friction_angles_show_a_bent_envelope():

@@ -18,8 +18,11 @@ import time
 import numpy as np
 
 from taichi_gcm.engine import schema as S
+from taichi_gcm.engine.energy import budget, compression_across_gaps, stored_energy
 from taichi_gcm.errors import GcmError, Interrupted
-from taichi_gcm.labtests.loading import FOLLOW
+from taichi_gcm.labtests.adaptive import AdaptiveRate
+from taichi_gcm.labtests.loading import ADAPTIVE, FOLLOW
+from taichi_gcm.runformat import ENERGY_TERMS
 from taichi_gcm.labtests.measure import gauge_sets, gauge_strains, radial_strain
 from taichi_gcm.labtests.scene import contacted_area, follow_geometry
 
@@ -40,7 +43,8 @@ class Driver:
     has just synchronised) restores the loop exactly.
     """
 
-    SCALARS = ("phase", "reason", "ref_gap", "peak", "iso_steps", "ok_records", "err_groups", "load_steps")
+    SCALARS = ("phase", "reason", "ref_gap", "peak", "iso_steps", "ok_records", "err_groups", "load_steps",
+               "rate_multiple", "rate_latched", "last_cracks")
     ARRAYS = ("ref_x", "ref_panels", "iso_window")
     ISO_WINDOW = 5                                 # records averaged by the isotropic criterion
 
@@ -48,7 +52,9 @@ class Driver:
         self.sc, self.sv, self.ld, self.hist, self.bar, self.stop = scene, solver, load, history, bar, stop
         self.ckpt = checkpointer
         self.snapshots = None                    # runio.SnapshotWriter, or none taken
-        self.membrane_log = None                 # runio.HistoryWriter of membrane.csv, or none kept
+        # side files (runio.HistoryWriter) by name, "membrane" (membrane.csv) and "energy"
+        # (energy.csv; kept in memory without a run directory): rows checkpointed as driver/<name>_rows
+        self.logs = {}
         self.t0 = time.time() if t0 is None else t0
         self.elapsed_before = 0.0                # wall time of the segments before a resume [s]
         self.lab = scene.lab                     # the test's record: rate, cap, what a record measures
@@ -67,6 +73,11 @@ class Driver:
         self.ok_records = 0
         self.err_groups = math.nan
         self.load_steps = 0
+        self.adaptive = AdaptiveRate() if load.rate_control == ADAPTIVE else None
+        self.rate_multiple = 1.0                 # platen speed / rate (adaptive loading)
+        self.rate_latched = False                # adaptive loading fell back to the rate for good
+        self.last_cracks = 0                     # cracks at the previous record
+        self.energy = scene.model.features.energy
         self.follows = bool(len(scene.membrane)) and load.membrane == FOLLOW
         m = scene.model
         self.gauge = gauge_sets(m.host["x0"], m.host["r"]) if self.lab.gauges else None
@@ -92,9 +103,8 @@ class Driver:
             return
         meta = {k: getattr(self, k) for k in self.SCALARS}
         arrays = {k: getattr(self, k) for k in self.ARRAYS}
-        if self.membrane_log is not None:
-            arrays["membrane_rows"] = np.array(self.membrane_log.rows, float).reshape(
-                -1, len(self.membrane_log.names))
+        for name, log in self.logs.items():
+            arrays[f"{name}_rows"] = np.array(log.rows, float).reshape(-1, len(log.names))
         self.ckpt.save(self.sv, meta, arrays, self.hist.rows, self.elapsed())
 
     def restore(self, ckpt):
@@ -106,8 +116,9 @@ class Driver:
             key = f"driver/{k}"
             setattr(self, k, ckpt.arrays[key].copy() if key in ckpt.arrays else None)
         self.hist.add_rows(ckpt.meta["history"])
-        if self.membrane_log is not None and "driver/membrane_rows" in ckpt.arrays:
-            self.membrane_log.add_rows((int(r[0]), *map(float, r[1:])) for r in ckpt.arrays["driver/membrane_rows"])
+        for name, log in self.logs.items():
+            if f"driver/{name}_rows" in ckpt.arrays:
+                log.add_rows((int(r[0]), *map(float, r[1:])) for r in ckpt.arrays[f"driver/{name}_rows"])
         self.elapsed_before = float(ckpt.meta.get("elapsed_s", 0.0))
 
     def snapshot(self):
@@ -167,7 +178,8 @@ class Driver:
         """Servo travel limit of a following membrane's panels [m per step]: FOLLOW_VMAX_RATES
         platen rates, and no less than the panels were built with."""
         built = float(self.sc.model.host["wall_const"][self.sc.membrane[0], S.WC_VMAX])
-        return max(built, FOLLOW_VMAX_RATES * self.rate)
+        fastest = self.rate * (self.adaptive.max_multiple if self.adaptive is not None else 1.0)
+        return max(built, FOLLOW_VMAX_RATES * fastest)
 
     def follow(self):
         """A following membrane to the current platen gap: panel heights, z-centres and
@@ -189,12 +201,42 @@ class Driver:
         corrected = self.lab.corrected_stress(load, self.sc.geometry, lateral)
         gauge = gauge_strains(self.gauge, self.ref_x, self.sv.state.positions()) if self.gauge is not None \
             else (math.nan, math.nan)
+        gap_share, residual = self._survey(strain)
         row = (self.sv.state.step, strain, lateral, strain + 2 * lateral, stress / 1e6,
-               self._confinement() / 1e6, ten, she, disp, load, corrected / 1e6, *gauge)
+               self._confinement() / 1e6, ten, she, disp, load, corrected / 1e6, *gauge, gap_share, residual,
+               self.rate * self.rate_multiple)
         self.hist.add(row)
-        if self.membrane_log is not None:
-            self.membrane_log.add((self.sv.state.step, strain, *self.ring_ratios()))
+        if "membrane" in self.logs:
+            self.logs["membrane"].add((self.sv.state.step, strain, *self.ring_ratios()))
         return strain, stress, ten + she
+
+    def _survey(self, strain: float) -> tuple[float, float]:
+        """(share of the compression carried across gaps, energy residual) now, from one pass
+        of the stored-energy kernel (engine/energy.py); the budget's terms go to energy.csv."""
+        stored = stored_energy(self.sv)
+        share = compression_across_gaps(self.sv, stored)["share"]
+        if not self.energy:
+            return share, math.nan
+        b = budget(self.sv, stored)
+        if "energy" in self.logs:
+            self.logs["energy"].add((self.sv.state.step, strain, *(b[t] for t in ENERGY_TERMS), b["residual"]))
+        return share, b["residual"]
+
+    def _adapt_rate(self, cracks: int) -> None:
+        """Adaptive loading (labtests/adaptive.py): the platen speed for the next record."""
+        if self.adaptive is not None:
+            f = self.sv.state.wall_forces()
+            multiple, self.rate_latched = self.adaptive.next(self.rate_multiple, self.rate_latched,
+                                                             cracks - self.last_cracks, f[self.sc.top], f[self.sc.bottom])
+            if multiple != self.rate_multiple:
+                self.rate_multiple = multiple
+                self._set_platen_speed()
+        self.last_cracks = cracks
+
+    def _set_platen_speed(self) -> None:
+        # the rate is per step: a speed of rate / dt (dt = 1 in quasi-static mode)
+        speed = self.rate * self.rate_multiple / self.sv.model.dt
+        self.sv.state.set_wall_velocity([self.sc.bottom, self.sc.top], [[0.0, 0.0, 0.0], [0.0, 0.0, -speed]])
 
     # -- phases ----------------------------------------------------------------
     def _check_stop(self):
@@ -265,8 +307,7 @@ class Driver:
 
     def load_start(self):
         st, sc = self.sv.state, self.sc
-        # the rate is per step: a speed of rate / dt (dt = 1 in quasi-static mode)
-        st.set_wall_velocity([sc.bottom, sc.top], [[0.0, 0.0, 0.0], [0.0, 0.0, -self.rate / self.sv.model.dt]])
+        self._set_platen_speed()
         if self.ref_panels is None:
             self.ref_panels = st.wall_positions()[sc.membrane]
         self.record()
@@ -288,6 +329,7 @@ class Driver:
             self.load_steps += ld.record_every
             strain, stress, cracks = self.record()
             self.follow()
+            self._adapt_rate(cracks)
             self.snapshot()
             self.peak = max(self.peak, stress)
             ten, she = self.sv.crack_counts()

@@ -13,6 +13,8 @@ from taichi_gcm.labtests import LAB_TESTS, lab_test
 
 FOLLOW, FIXED = "follow", "fixed"
 MEMBRANES = (FOLLOW, FIXED)          # LoadSettings.membrane
+ADAPTIVE = "adaptive"
+RATE_CONTROLS = (FIXED, ADAPTIVE)    # LoadSettings.rate_control
 
 
 @dataclass(frozen=True)
@@ -34,6 +36,9 @@ class LoadSettings:
     max_rate_multiple : rates above this multiple of the paper's are refused: the error-
                     against-run-time study (docs/study.md) finds x8 within 2% and results that
                     depend on the rate at x100 (set it higher to run such a test anyway)
+    rate_control  : RATE_CONTROLS: "fixed" (the platen at ``rate`` throughout) or "adaptive"
+                    (labtests/adaptive.py: up to 8x ``rate`` while the specimen is quiet and
+                    balanced, ``rate`` from its first crack on)
     membrane      : how a membrane's panels are driven (MEMBRANES): "follow", at every record
                     their heights and z-centres follow the platens, their widths their distance
                     from the axis, and each holds the confinement on its share of the deformed
@@ -53,6 +58,7 @@ class LoadSettings:
     iso_max_steps: int = 200_000
     max_rate_multiple: float = 20.0
     membrane: str = "follow"
+    rate_control: str = "fixed"
 
     def rate_for(self, test) -> float:
         """The platen speed of ``test`` (a name or a LabTest): ``rate``, else the paper's."""
@@ -94,5 +100,7 @@ class LoadSettings:
             raise InputError(f"servo_gain must be in (0, 1), got {self.servo_gain}")
         if self.record_every < 1:
             raise InputError("record_every must be >= 1")
+        if self.rate_control not in RATE_CONTROLS:
+            raise InputError(f"rate_control must be one of {', '.join(RATE_CONTROLS)}, got {self.rate_control!r}")
         if self.membrane not in MEMBRANES:
             raise InputError(f"membrane must be one of {', '.join(MEMBRANES)}, got {self.membrane!r}")

@@ -13,7 +13,7 @@ from taichi_gcm.labtests import lab_test
 from taichi_gcm.engine.layouts import MAX_POINTS_PER_BOND
 from taichi_gcm.engine.schema import CRACKED_CONTACTS
 from taichi_gcm.engine.materials import SET_ASSEMBLY, Material, parameter_set
-from taichi_gcm.labtests.loading import MEMBRANES, LoadSettings
+from taichi_gcm.labtests.loading import MEMBRANES, RATE_CONTROLS, LoadSettings
 from taichi_gcm.labtests.run import run_lab_test
 from taichi_gcm.studies.bounds import study_error_bound
 from taichi_gcm.provenance import call_repr, collect, resumed
@@ -40,11 +40,14 @@ class RunRequest:
     record_every: int = 100
     allow_fast_rate: bool = False
     membrane: str = "follow"               # loading.MEMBRANES: a membrane that follows the specimen, or fixed
+    rate_control: str = "fixed"            # loading.RATE_CONTROLS
+    energy: bool = False                   # the energy budget (engine/energy.py): energy.csv, result.json
 
     def load_settings(self) -> LoadSettings:
         return LoadSettings(rate=self.rate, confinement=self.confinement_MPa * 1e6, stop_fraction=self.stop_fraction,
                             max_strain=self.max_strain, max_steps=self.max_steps, record_every=self.record_every,
-                            membrane=self.membrane, **(dict(max_rate_multiple=1e9) if self.allow_fast_rate else {}))
+                            membrane=self.membrane, rate_control=self.rate_control,
+                            **(dict(max_rate_multiple=1e9) if self.allow_fast_rate else {}))
 
 
 def resolve_material(params: str) -> Material:
@@ -143,6 +146,8 @@ def check_request(req: RunRequest, checkpoint_every: int | None = None) -> Check
     _count("--record-every", req.record_every, 1, MAX_RECORD_EVERY)
     if req.membrane not in MEMBRANES:
         raise InputError(f"--membrane must be one of {', '.join(MEMBRANES)}, got {req.membrane!r}")
+    if req.rate_control not in RATE_CONTROLS:
+        raise InputError(f"--rate-control must be one of {', '.join(RATE_CONTROLS)}, got {req.rate_control!r}")
     if checkpoint_every is not None:
         _count("--checkpoint-every", checkpoint_every)
         if checkpoint_every % req.record_every:
@@ -247,7 +252,8 @@ def run_request(req: RunRequest, out_dir, progress: bool = False, checkpoint_eve
         checked = check_run(req, out_dir, checkpoint_every, snapshot_every, overwrite)
     assembly = load_assembly(checked.assembly_name)
     checked.load.validate(req.test, assembly.geometry)
-    scene_settings = SceneSettings(layout=req.layout, alpha=req.alpha, cracked_contact=req.cracked_contact)
+    scene_settings = SceneSettings(layout=req.layout, alpha=req.alpha, cracked_contact=req.cracked_contact,
+                                   energy=bool(req.energy))
     scene = build_scene(req.test, assembly.x, assembly.r, assembly.edges, assembly.geometry, checked.material,
                         scene_settings)
     label = dict(params=checked.material.name, assembly=checked.assembly_name)

@@ -15,8 +15,10 @@ import numpy as np
 from taichi_gcm.engine.backend import current_settings
 
 
-def assemble_result(scene, load, solver, history, wall_s: float, status: str, label: dict) -> dict:
-    """The result dict of a finished (or capped) run of ``scene`` under ``load``."""
+def assemble_result(scene, load, solver, history, wall_s: float, status: str, label: dict,
+                    energy_log=None) -> dict:
+    """The result dict of a finished (or capped) run of ``scene`` under ``load`` (with
+    ``energy_log``, the energy.csv rows: the budget's summary)."""
     m, lab = scene.model, scene.lab
     ten, she = solver.crack_counts()
     res = dict(test=lab.name, params=label.get("params", m.material.name if m.material else None),
@@ -35,6 +37,18 @@ def assemble_result(scene, load, solver, history, wall_s: float, status: str, la
         res["strain_at_peak"] = float(strain[ipk])
         res.update(lab.results(strain, stress, history.column("lateral_strain"), history.column("load_N"),
                                load.confinement, columns=history.columns()))
+        gap = history.column("gap_compression_share")
+        res["gap_compression_share"] = dict(at_peak=float(gap[ipk]), max=float(np.nanmax(gap)), end=float(gap[-1]),
+                                            meaning="share of all compressive point force carried by cracked "
+                                                    "points whose particle surfaces are apart")
+        res["rate_control"] = load.rate_control
+        rate = history.column("platen_rate_m_per_step")
+        if load.rate_control != "fixed":
+            fast = rate > load.rate_for(lab) * (1 + 1e-12)
+            res["adaptive_loading"] = dict(fastest_m_per_step=float(np.max(rate)),
+                                           records_faster=int(np.sum(fast)), records=len(rate))
+    if energy_log is not None and energy_log.rows:
+        res["energy"] = energy_summary(energy_log)
     res.update(_memory(m, solver))
     # the record the step kernel was compiled for (features.Features), with the scene's counts
     res["compiled_features"] = dict(solver.features.as_dict(), n_walls=m.n_walls,
@@ -46,6 +60,23 @@ def assemble_result(scene, load, solver, history, wall_s: float, status: str, la
     res["settings"] = dict(layout=m.layout_name, rate_m_per_step=res["rate_m_per_step"], alpha=m.alpha,
                            mode=m.mode, **current_settings())
     return res
+
+
+ENERGY_FROM = 0.01     # residuals are reported once the boundary work is 1% of its final value
+
+
+def energy_summary(energy_log) -> dict:
+    """The energy budget at the end of the run [J] and its residual (W - sum) / W: at the end
+    and the largest over the records once W is ENERGY_FROM of its final value (before, W is
+    a few steps' worth and its ratio meaningless)."""
+    cols = energy_log.columns()
+    work = cols["boundary_work_J"]
+    late = np.abs(work) >= ENERGY_FROM * abs(work[-1]) if work[-1] != 0 else np.zeros(len(work), bool)
+    residual = cols["residual"]
+    return dict(terms_J={k[:-2]: float(v[-1]) for k, v in cols.items() if k.endswith("_J")},
+                residual_end=float(residual[-1]),
+                residual_max_abs=float(np.nanmax(np.abs(residual[late]))) if late.any() else float("nan"),
+                residual_from_work_fraction=ENERGY_FROM)
 
 
 def isotropic_summary(driver) -> dict:

@@ -21,7 +21,7 @@ from taichi_gcm.errors import InputError, Interrupted
 from taichi_gcm.progress import Progress
 from taichi_gcm.provenance import call_repr, collect, command, runtime
 from taichi_gcm.rundir import locked
-from taichi_gcm.runformat import MEMBRANE_FILE, membrane_columns
+from taichi_gcm.runformat import ENERGY_COLUMNS, ENERGY_FILE, MEMBRANE_FILE, membrane_columns
 from taichi_gcm.runio import (HistoryWriter, SnapshotWriter, clear_snapshots, crack_log, write_cracks, write_json,
                      write_particles)
 from taichi_gcm.engine.solver import Solver
@@ -85,15 +85,17 @@ def _run_lab_test(scene: LabScene, load: LoadSettings = LoadSettings(), out_dir=
     if snapshot_every:
         driver.snapshots = SnapshotWriter(out, snapshot_every, scene.model.host["wall_kind"])
     if out is not None and len(scene.membrane) and load.confinement > 0:
-        driver.membrane_log = HistoryWriter(out / MEMBRANE_FILE, membrane_columns(scene.membrane_levels))
+        driver.logs["membrane"] = HistoryWriter(out / MEMBRANE_FILE, membrane_columns(scene.membrane_levels))
+    if scene.model.features.energy:
+        driver.logs["energy"] = HistoryWriter(out / ENERGY_FILE if out is not None else None, ENERGY_COLUMNS)
     if resume is not None:
         try:
             restore_solver(solver, resume)
             driver.restore(resume)
         except BaseException:
             history.close()
-            if driver.membrane_log is not None:
-                driver.membrane_log.close()
+            for log in driver.logs.values():
+                log.close()
             bar.done("failed: the checkpoint could not be restored")
             raise
         bar.offset_s = driver.elapsed_before
@@ -116,10 +118,10 @@ def _run_lab_test(scene: LabScene, load: LoadSettings = LoadSettings(), out_dir=
         for s, h in old.items():
             signal.signal(s, h)
         history.close()
-        if driver.membrane_log is not None:
-            driver.membrane_log.close()
+        for log in driver.logs.values():
+            log.close()
     wall_s = driver.elapsed()
-    result = assemble_result(scene, load, solver, history, wall_s, status, label or {})
+    result = assemble_result(scene, load, solver, history, wall_s, status, label or {}, driver.logs.get("energy"))
     result["settings"]["arch"] = runtime()["arch"]           # the arch that ran, after any fallback
     result["provenance"] = provenance
     result.update(extra or {})

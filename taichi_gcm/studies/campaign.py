@@ -181,6 +181,8 @@ def finished_result(req: RunRequest, run_dir) -> dict | None:
             and res.get("test") == req.test and res.get("params") == req.params.split(":")[-1]
             and res.get("assembly") == req.assembly and res.get("layout") == req.layout
             and res.get("cracked_contact", "bond") == req.cracked_contact
+            and res.get("load_settings", {}).get("membrane", "fixed") == req.membrane
+            and res.get("rate_control", "fixed") == req.rate_control
             and math.isclose(res.get("confinement_MPa", -1.0), req.confinement_MPa, abs_tol=1e-9)
             and math.isclose(res.get("rate_m_per_step", -1.0), rate, rel_tol=1e-9)
             and math.isclose(res.get("alpha", -1.0), req.alpha, rel_tol=1e-12))
