@@ -20,7 +20,7 @@ from pathlib import Path
 
 from taichi_gcm import __version__
 from taichi_gcm.errors import GcmError, InputError
-from taichi_gcm.engine.schema import CRACKED_CONTACTS
+from taichi_gcm.engine.schema import CRACKED_CONTACTS, DEFAULT_CRACKED_CONTACT
 from taichi_gcm.labtests import LAB_TESTS
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
@@ -73,9 +73,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--overwrite", action="store_true", help="replace a run already in --out, removing "
                      "an earlier run's files (refused otherwise: a result is never replaced silently)")
     run.add_argument("--layout", default="gcm5", help="local points: gcm5 (paper), pcm, rings(N,M)")
-    run.add_argument("--cracked-contact", default="bond", choices=CRACKED_CONTACTS,
-                     help="where a cracked point of a gapped pair pushes again: bond (its reference, "
-                     "the default) or surface (once the particle surfaces touch); docs/table2.md")
+    run.add_argument("--cracked-contact", default=DEFAULT_CRACKED_CONTACT, choices=CRACKED_CONTACTS,
+                     help="where a cracked point of a gapped pair pushes again: surface (once the particle "
+                     "surfaces touch, the default) or bond (its reference, the paper's literal reading); "
+                     "docs/table2.md")
     run.add_argument("--rate", type=_positive(float, "--rate"), default=None,
                      help="platen speed, m per step (default the paper's: "
                      + "; ".join(f"{t.name} {t.rate:g}" for t in LAB_TESTS.values()) + ")")
@@ -123,7 +124,7 @@ def build_parser() -> argparse.ArgumentParser:
     t2.add_argument("--assembly", default=None, help="cylinder assembly for every set (default: each set's)")
     t2.add_argument("--disc", default=None, help="Brazilian disc assembly for every set")
     t2.add_argument("--layout", default="gcm5")
-    t2.add_argument("--cracked-contact", default="bond", choices=CRACKED_CONTACTS)
+    t2.add_argument("--cracked-contact", default=DEFAULT_CRACKED_CONTACT, choices=CRACKED_CONTACTS)
     t2.add_argument("--rate", type=_positive(float, "--rate"), default=None)
     t2.add_argument("--brazilian-rate", type=_positive(float, "--brazilian-rate"), default=None)
     st = sub.add_parser("study", help="error against run time over rate, layout, damping, resolution")

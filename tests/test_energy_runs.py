@@ -54,4 +54,6 @@ def test_adaptive_loading_is_fast_only_before_the_first_crack(run):
 def test_compression_across_gaps_is_reported(run):
     res = json.loads((run / "result.json").read_text())
     share = res["gap_compression_share"]
-    assert 0.0 <= share["at_peak"] <= share["max"] <= 1.0 and share["max"] > 0.0   # "bond": some across gaps
+    # the default "surface" reading pushes only where the surfaces touch (the "bond" reading's
+    # share, > 0, is tested on a gapped pair in tests/test_energy.py)
+    assert res["cracked_contact"] == "surface" and share == dict(share, at_peak=0.0, max=0.0, end=0.0)

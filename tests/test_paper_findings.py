@@ -5,7 +5,9 @@
 * the point contact (pcm) gives a lower friction angle than gcm5.
 
 Friction angles come from the Mohr-Coulomb line through the uniaxial peak and one
-triaxial peak. Full-size numbers are in docs/table2.md (a command, not a test).
+triaxial peak. The paper's findings, with the paper's contact: ``cracked_contact = "bond"``
+(with the "surface" default the pcm-gcm5 difference on this tiny cylinder shrinks below the
+3 deg asked here: docs/table2.md). Full-size numbers are in docs/table2.md (a command, not a test).
 """
 import math
 
@@ -34,7 +36,7 @@ def peak(assembly, test, material, layout="gcm5", confinement=0.0):
 
 def _run(assembly, test, material, layout, confinement):
     sc = build_scene(test, assembly.x, assembly.r, assembly.edges, assembly.geometry, material,
-                     SceneSettings(layout=layout))
+                     SceneSettings(layout=layout, cracked_contact="bond"))
     return run_lab_test(sc, LoadSettings(rate=RATE, confinement=confinement))
 
 

@@ -178,6 +178,9 @@ POINT_CRACKED = (POINT_TENSION, POINT_SHEAR)     # the states that are cracks
 # "bond", on the bond's reference U = 0 (lattice-style closure through the cement); "surface",
 # once the particle surfaces touch (U > BC_GAP; overlapping pairs keep their reference)
 CRACKED_CONTACTS = ("bond", "surface")
+# the lab tests' default, chosen on the paper's specimens (docs/table2.md, "Where a cracked point
+# pushes again"); the engine's ModelBuilder.add_bonds keeps the paper's literal "bond" unless told
+DEFAULT_CRACKED_CONTACT = "surface"
 # blow-up kinds: NaN/Inf; runaway motion; a bond whose normal turned by more than 60 deg
 # in one step (centres pushed through each other); a quasi-static particle with an
 # applied force and nothing to resist it

@@ -11,7 +11,7 @@ from taichi_gcm.genesis.assembly import Assembly
 from taichi_gcm.errors import InputError
 from taichi_gcm.labtests import lab_test
 from taichi_gcm.engine.layouts import MAX_POINTS_PER_BOND
-from taichi_gcm.engine.schema import CRACKED_CONTACTS
+from taichi_gcm.engine.schema import CRACKED_CONTACTS, DEFAULT_CRACKED_CONTACT
 from taichi_gcm.engine.materials import SET_ASSEMBLY, Material, parameter_set
 from taichi_gcm.labtests.loading import MEMBRANES, RATE_CONTROLS, LoadSettings
 from taichi_gcm.labtests.run import run_lab_test
@@ -31,7 +31,7 @@ class RunRequest:
     assembly: str | None = None
     confinement_MPa: float = 0.0
     layout: str = "gcm5"
-    cracked_contact: str = "bond"          # laws.CRACKED_CONTACTS (SPEC §2)
+    cracked_contact: str = DEFAULT_CRACKED_CONTACT     # schema.CRACKED_CONTACTS (SPEC §2)
     rate: float | None = None
     alpha: float = 0.7
     stop_fraction: float = 0.7

@@ -19,6 +19,7 @@ from taichi_gcm.errors import InputError
 from taichi_gcm.labtests import LAB_TESTS, LabTest, lab_test
 from taichi_gcm.engine.materials import Material
 from taichi_gcm.engine.model import QUASI_STATIC, Model
+from taichi_gcm.engine.schema import DEFAULT_CRACKED_CONTACT
 
 TESTS = tuple(LAB_TESTS)
 PLATEN_FACTOR = 1.0          # wall contact stiffness factor of E_c pi R (SPEC §5)
@@ -53,7 +54,7 @@ class SceneSettings:
     membrane_factor: float = MEMBRANE_FACTOR
     contacts: bool = True
     seed: int = 0
-    cracked_contact: str = "bond"
+    cracked_contact: str = DEFAULT_CRACKED_CONTACT
     energy: bool = False
 
 

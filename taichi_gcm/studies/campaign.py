@@ -16,6 +16,7 @@ from dataclasses import asdict, dataclass, replace
 from multiprocessing import get_context
 from pathlib import Path
 
+from taichi_gcm.engine.schema import DEFAULT_CRACKED_CONTACT
 from taichi_gcm.errors import GcmError, InputError
 from taichi_gcm.labtests import BRAZILIAN, TRIAXIAL, UNIAXIAL, lab_test
 from taichi_gcm.labtests.request import RunRequest, default_assembly, load_assembly, resolve_material
@@ -46,7 +47,7 @@ class CampaignSettings:
     assembly: str | None = None
     disc: str | None = None
     layout: str = "gcm5"
-    cracked_contact: str = "bond"
+    cracked_contact: str = DEFAULT_CRACKED_CONTACT
     rate: float | None = None
     brazilian_rate: float | None = None
     record_every: int = 100
