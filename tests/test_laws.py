@@ -164,3 +164,28 @@ def test_closed_forms_of_the_record_are_those_of_the_kernel(layout):
     drive(sv, 10, v_b=[0, 1e-10, 0])
     F, _, _ = sv.state.bond_forces(1)
     assert -F[0, 1] == pytest.approx(cf["shear"] * 1e-9, rel=1e-6)
+
+
+def test_softening_records_declare_their_features_and_constants():
+    """The softening records (laws.SOFTENING_LAWS): one per (bilinear, surface, cap), each
+    naming what it compiles in; its constants are the GCM ones plus the critical opening
+    and slip and the cap; its closed forms the fracture energies of the bond."""
+    from taichi_gcm.engine.features import Features
+    for (bilinear, surface, cap), law in laws.SOFTENING_LAWS.items():
+        f = Features(bond_law=law)
+        assert (f.softening, f.bilinear, f.surface_contact, f.compressive_cap) == (True, bilinear, surface, cap)
+        assert laws.BOND_LAWS[law.name] is law
+    for law in (laws.GCM, laws.GCM_BILINEAR, laws.GCM_SURFACE, laws.GCM_BILINEAR_SURFACE):
+        assert not Features(bond_law=law).softening and not law.history
+    mat = A1.with_(G_f1=100.0, G_f2=500.0, sigma_c=150e6)
+    lay = parse_layout("gcm5")
+    r, d0 = np.array([1e-3, 1.2e-3]), np.array([2.1e-3, 2.3e-3])
+    c, ref = laws.softening_constants(mat, r, r + 1e-4, d0, lay), laws.gcm_constants(mat, r, r + 1e-4, d0, lay)
+    assert np.array_equal(c[:, :S.BC_WC1], ref[:, :S.BC_WC1])
+    assert np.all(c[:, S.BC_WC1] == 2 * 100.0 / mat.sigma_t) and np.all(c[:, S.BC_WC2] == 2 * 500.0 / mat.tau)
+    assert c[:, S.BC_FNC] == pytest.approx(150e6 * math.pi * r ** 2, rel=1e-15)
+    cf = laws.softening_closed_forms(mat, 1e-3, 2e-3, lay)
+    area = math.pi * 1e-6
+    assert cf["energy_I"] == pytest.approx(100.0 * area) and cf["energy_II"] == pytest.approx(500.0 * area)
+    assert cf["brittle_energy_I"] == pytest.approx(0.5 * cf["tension"] ** 2 / cf["axial"])
+    assert laws.bond_law_for(mat).name == "gcm-softening-cap"
