@@ -44,9 +44,20 @@ BOND_TURN_COS = 0.5
 
 @ti.func
 def law_point(e, j, consts, wj, U, vs, vt, dt, law: ti.template(), point_f: ti.template(), point_int: ti.template()):
-    """The bond ``law``'s point (laws.BondLaw.point) at point j of bond e."""
-    return law.point(consts, wj, U, vec2(point_f[e, j, PT_FS], point_f[e, j, PT_FT]),
-                     vs, vt, dt, point_int[e, j, PI_STATE])
+    """The bond ``law``'s point (laws.BondLaw.point) at point j of bond e.
+
+    A point that cracks in tension loses, in the energy budget, the energy of the step's
+    midpoint, ``sqrt(E_before E_trial)`` (``1/2 kn U_old U`` for a normal spring), not its trial
+    energy: the particles' work pairs the force before the step with the travel into the crack
+    (docs/engine.md, "Energy budget"); without it, each crack leaves half a step of work undone,
+    which grows with the step's travel in a post-peak cascade (5.7% of W on ``small``). Only
+    ``energy`` changes; unused, the second call is compiled out."""
+    fs_old = vec2(point_f[e, j, PT_FS], point_f[e, j, PT_FT])
+    Fn, fs, state, cracked, energy = law.point(consts, wj, U, fs_old, vs, vt, dt, point_int[e, j, PI_STATE])
+    if cracked != 0 and state == POINT_TENSION:
+        _, _, _, _, before = law.point(consts, wj, point_f[e, j, PT_U], fs_old, 0.0, 0.0, dt, POINT_INTACT)
+        energy[0] = ti.sqrt(before[2] * (energy[0] + energy[2])) - energy[2]
+    return Fn, fs, state, cracked, energy
 
 
 @ti.func

@@ -167,7 +167,8 @@ def _gcm_point(c, w: f64, U: f64, fs_old: vec2, vs: f64, vt: f64, dt: f64, state
     (with ``surface``, the gap is ``c[6]``). Also returns the point's energy terms [J]
     ``(released, slipped, stored)``: the elastic energy lost in the step it cracks (trial
     intact energy minus the cracked point's), the friction work of a cracked point that
-    slides (trial minus returned shear energy), and the energy it stores after the step
+    slides (the force before the step times the slip, ``Fs_old . (Fs_trial - Fs) / ks_j``), and
+    the energy it stores after the step
     (``spring_energy``; unused results cost nothing: the compiler drops them)."""
     kn_j = normal_stiffness(U, w, c[0], c[1])
     ks_j = w * c[2]
@@ -180,9 +181,10 @@ def _gcm_point(c, w: f64, U: f64, fs_old: vec2, vs: f64, vt: f64, dt: f64, state
     if cracked:                                    # rare: the divisions only where needed
         released = spring_energy(kn_j * U, fs.norm_sqr(), kn_j, ks_j) - spring_energy(Fn, fs_new.norm_sqr(), kn_j, ks_j)
     elif state != S.POINT_INTACT:
-        lost = fs.norm_sqr() - fs_new.norm_sqr()
-        if lost > 0.0:                             # it slid
-            slipped = spring_energy(0.0, lost, kn_j, ks_j)
+        if fs.norm_sqr() > fs_new.norm_sqr() and ks_j > 0.0:      # it slid
+            # the force before the step times the slip (what the trial spring could not
+            # hold): the particles' work pairs that force with the step's travel
+            slipped = fs_old.dot(fs - fs_new) / ks_j
     stored = spring_energy(Fn, fs_new.norm_sqr(), kn_j, ks_j)     # dropped where unused (the step)
     return Fn, fs_new, state_new, cracked, vec3(released, slipped, stored)
 
@@ -398,16 +400,18 @@ def unbonded_stiffness(E: f64, eta: f64, ri: f64, rj: f64):
 def unbonded_force(kn: f64, ks: f64, mu: f64, overlap: f64, n: vec3, fs: vec3, vrel: vec3, dt: f64):
     """(Fn, Fs, slipped) of an unbonded contact: ``Fn = Kn overlap`` (no tension), the
     carried shear force ``fs`` [N] plus ``-Ks v_shear dt``, scaled back to Coulomb's
-    ``|Fs| <= mu Fn``; ``slipped`` [J] is the friction work of the step (trial minus
-    returned shear energy)."""
+    ``|Fs| <= mu Fn``; ``slipped`` [J] is the friction work of the step (the carried force
+    times the slip the trial spring could not hold)."""
+    carried = fs
     fs -= ks * (vrel - vrel.dot(n) * n) * dt
     fn = kn * overlap
     mag = fs.norm()
     slipped = 0.0
     if mag > mu * fn:
-        trial_sq = fs.norm_sqr()
+        trial = fs
         fs *= mu * fn / mag
-        slipped = spring_energy(0.0, trial_sq - fs.norm_sqr(), kn, ks)
+        if ks > 0.0:
+            slipped = carried.dot(trial - fs) / ks       # as the bond points' (``_gcm_point``)
     return fn, fs, slipped
 
 
