@@ -109,7 +109,7 @@ def test_strain_caps_default_per_test_and_a_shorter_capped_run_is_redone(tmp_pat
     assert LoadSettings(max_strain=0.01).max_strain_for("triaxial") == 0.01
     req = RunRequest(test="triaxial", params="GCM-A1", assembly="small", confinement_MPa=40.0, rate=1e-8)
     base = dict(test="triaxial", params="GCM-A1", assembly="small", layout="gcm5", confinement_MPa=40.0,
-                rate_m_per_step=1e-8, alpha=0.7)
+                rate_m_per_step=1e-8, alpha=0.7, cracked_contact=req.cracked_contact)
     for status, cap, reused in [("strain cap", 0.02, False), ("strain cap", 0.06, True),
                                 ("strain cap", 0.08, True), ("post-peak", 0.02, True)]:
         (tmp_path / "result.json").write_text(json.dumps(dict(base, status=status,
@@ -120,8 +120,9 @@ def test_strain_caps_default_per_test_and_a_shorter_capped_run_is_redone(tmp_pat
     assert finished_result(replace(req, max_strain=0.02), tmp_path) is not None
     # other model or loading choices are other runs: a fixed membrane (or a run from before
     # the membrane followed), the other cracked contact, adaptive loading
+    assert req.cracked_contact == "surface"
     for other in (dict(load_settings=dict(max_strain=0.06)), dict(load_settings=dict(max_strain=0.06, membrane="fixed")),
-                  dict(load_settings=dict(max_strain=0.06, membrane="follow"), cracked_contact="surface"),
+                  dict(load_settings=dict(max_strain=0.06, membrane="follow"), cracked_contact="bond"),
                   dict(load_settings=dict(max_strain=0.06, membrane="follow"), rate_control="adaptive")):
         (tmp_path / "result.json").write_text(json.dumps(dict(base, status="post-peak", **other)))
         assert finished_result(req, tmp_path) is None, other
