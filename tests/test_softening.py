@@ -38,6 +38,7 @@ def _walk(path: nd2, par: nd1, out: nd2, cap: ti.template(), brittle: ti.templat
         state = 0
         h = vec2(0.0, 0.0)
         for k in range(path.shape[0]):
+            fs_old = fs
             fs = fs - par[1] * vec2(path[k, 1], path[k, 2])
             Fn, cracked = 0.0, 0
             lost = vec2(0.0, 0.0)
@@ -46,7 +47,7 @@ def _walk(path: nd2, par: nd1, out: nd2, cap: ti.template(), brittle: ti.templat
                                                         0.0, False)
             else:
                 Fn, fs, state, cracked, h, lost = softening_point_law(
-                    path[k, 0], fs, state, h, par[0], par[1], par[2], par[3], par[4], par[5], par[6], par[7],
+                    path[k, 0], fs, fs_old, state, h, par[0], par[1], par[2], par[3], par[4], par[5], par[6], par[7],
                     0.0, False, cap)
             out[k, 0], out[k, 1], out[k, 2], out[k, 3], out[k, 4] = Fn, fs[0], fs[1], state, cracked
             out[k, 5], out[k, 6], out[k, 7], out[k, 8] = h[0], h[1], lost[0], lost[1]
@@ -102,9 +103,7 @@ def test_mode_II_force_slip_curve_cohesion_and_friction_energies():
     assert o[:, 4].sum() == 1 and K.POINT_SHEAR in o[:, 3]
     plastic = s[-1] - A1.mu * fn / KS
     assert o[:, 7].sum() == pytest.approx(G * AREA, rel=1e-6)            # cohesion: G_f2 x area
-    # friction: mu Fn x slip (a cracked point's slip, as the brittle law's, counts its trial
-    # overshoot too: ks ds^2 / 2 a step, 1e-3 of it here)
-    assert o[:, 8].sum() == pytest.approx(A1.mu * fn * plastic, rel=2e-3)
+    assert o[:, 8].sum() == pytest.approx(A1.mu * fn * plastic, rel=1e-6)    # friction: mu Fn x slip
 
 
 def test_mixed_mode_spends_the_energies_by_the_linear_rule():
@@ -322,3 +321,18 @@ def test_material_refuses_bad_softening_parameters(change, words):
 def re_escape(text):
     import re
     return re.escape(text)
+
+
+def test_brittle_tension_of_a_softening_record_closes_the_budget_as_the_brittle_law():
+    """G_f1 = 0 with G_f2 > 0: the softening record cracks in tension at once, releasing the
+    energy of the step's midpoint as the brittle law does (kernels.law_point), so the budget
+    closes to round-off; the same steps and forces as the brittle record."""
+    runs = {}
+    for mat in (A1, A1.with_(G_f2=500.0, name="S2")):
+        sv = make_pair(mat, "gcm5", energy=True)
+        sv.state.set_velocity([1], [[1e-9, 0.0, 0.0]])
+        sv.step(2000)
+        runs[sv.features.bond_law.name] = (sv.crack_counts(), sv.energy(), sv.cracks()["step"].tolist())
+    (c0, b0, s0), (c1, b1, s1) = runs["gcm"], runs["gcm-softening"]
+    assert c0 == c1 == (5, 0) and s0 == s1
+    assert b1["released"] == pytest.approx(b0["released"], rel=1e-12) and abs(b1["residual"]) < 1e-9

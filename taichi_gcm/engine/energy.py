@@ -52,7 +52,7 @@ def _point_energy_history(law: ti.template(), consts, w, U, e, j, dt, state, poi
     if state == S.POINT_SOFTENING:
         h = vec2(point_f[e, j, S.PT_D], point_f[e, j, S.PT_WP])
     fn, _, _, _, energy, _ = law.point(consts, w, U, vec2(point_f[e, j, S.PT_FS], point_f[e, j, S.PT_FT]), 0.0,
-                                       0.0, dt, state, h)
+                                       0.0, dt, state, h, U)
     return fn, energy
 
 

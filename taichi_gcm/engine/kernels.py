@@ -66,13 +66,14 @@ def law_point_history(e, j, consts, wj, U, vs, vt, dt, law: ti.template(), point
     """``law_point`` of a law with a point history (laws.BondLaw.history), the columns point_f
     (PT_D, PT_WP) only its scenes allocate: read only for a POINT_SOFTENING point (an intact
     one has none: zeros), written only where the point softens or cracks; a point that starts
-    softening gets its state here (a crack's is written by the caller, with its record)."""
+    softening gets its state here (a crack's is written by the caller, with its record). The
+    approach before the step goes with it (the law's energy terms: the step's midpoint)."""
     state0 = point_int[e, j, PI_STATE]
     h = vec2(0.0, 0.0)
     if state0 == POINT_SOFTENING:
         h = vec2(point_f[e, j, PT_D], point_f[e, j, PT_WP])
     Fn, fs, state, cracked, energy, h = law.point(consts, wj, U, vec2(point_f[e, j, PT_FS], point_f[e, j, PT_FT]),
-                                                  vs, vt, dt, state0, h)
+                                                  vs, vt, dt, state0, h, point_f[e, j, PT_U])
     if state == POINT_SOFTENING or cracked != 0:
         point_f[e, j, PT_D] = h[0]
         point_f[e, j, PT_WP] = h[1]

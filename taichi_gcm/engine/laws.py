@@ -29,7 +29,7 @@ import taichi as ti
 
 from taichi_gcm.engine import schema as S
 from taichi_gcm.engine.fields import f64, vec2, vec3
-from taichi_gcm.engine.softening import softening_point_law
+from taichi_gcm.engine.softening import softening_normal_force, softening_point_law
 
 PI = 3.141592653589793
 
@@ -270,7 +270,8 @@ class BondLaw:
     ``history``: the law carries a per-point history, point_f ``(PT_D, PT_WP)`` (allocated only
     where ``Features.softening``): its ``point`` then takes it as a ninth argument ``h`` (vec2;
     zeros unless the point is POINT_SOFTENING, the only state whose history the callers read)
-    and returns it, updated, as a sixth result, ``(Fn, Fs, state, cracked_now, energy, h)``;
+    and the approach before the step ``U_before`` as a tenth (its energy terms' midpoint), and
+    returns ``h`` updated as a sixth result, ``(Fn, Fs, state, cracked_now, energy, h)``;
     the callers (kernels.bond_point, energy's stored-energy kernel) choose the call form under
     ``ti.static``, so the laws without history compile as before."""
 
@@ -311,15 +312,23 @@ def _softening_load(bond_const: ti.template(), e, surface: ti.template(), cap: t
 
 @ti.func
 def _softening_point(c, w: f64, U: f64, fs_old: vec2, vs: f64, vt: f64, dt: f64, state: ti.i32, h: vec2,
-                     normal_stiffness: ti.template(), surface: ti.template(), cap: ti.template()):
-    """``_gcm_point`` with the softening point law (softening.py) and the point history ``h``
-    (D, w_p): (Fn, Fs, state, cracked_now, energy, h)."""
+                     U_before: f64, normal_stiffness: ti.template(), surface: ti.template(), cap: ti.template()):
+    """``_gcm_point`` with the softening point law (softening.py), the point history ``h``
+    (D, w_p) and the approach before the step ``U_before`` [m]: (Fn, Fs, state, cracked_now,
+    energy, h). A point that cracks in tension releases the energy of the step's midpoint,
+    ``sqrt(E_before E_trial)`` minus what it keeps, as kernels.law_point has the brittle law's."""
     kn_j = normal_stiffness(U, w, c[0], c[1])
     ks_j = w * c[2]
     fs = fs_old - (ks_j * dt) * vec2(vs, vt)
     Fn, fs_new, state_new, cracked, h_new, lost = softening_point_law(
-        U, fs, state, h, kn_j, ks_j, w * c[3], w * c[4], c[5], c[7], c[8], w * c[9], c[6], surface, cap)
-    return Fn, fs_new, state_new, cracked, vec3(lost[0], lost[1], spring_energy(Fn, fs_new.norm_sqr(), kn_j, ks_j)), h_new
+        U, fs, fs_old, state, h, kn_j, ks_j, w * c[3], w * c[4], c[5], c[7], c[8], w * c[9], c[6], surface, cap)
+    stored = spring_energy(Fn, fs_new.norm_sqr(), kn_j, ks_j)
+    released = lost[0]
+    if cracked != 0 and state_new == S.POINT_TENSION:           # rare; dropped where unused
+        kn_b = normal_stiffness(U_before, w, c[0], c[1])
+        before = spring_energy(softening_normal_force(U_before, h[1], kn_b), fs_old.norm_sqr(), kn_b, ks_j)
+        released = ti.sqrt(before * (released + stored)) - stored
+    return Fn, fs_new, state_new, cracked, vec3(released, lost[1], stored), h_new
 
 
 def softening_constants(material, r_a, r_b, d0, layout) -> np.ndarray:
@@ -357,8 +366,8 @@ def _softening_law(bilinear: bool, surface: bool, cap: bool) -> BondLaw:
         return _softening_load(bond_const, e, surface, cap)
 
     @ti.func
-    def point(c, w: f64, U: f64, fs_old: vec2, vs: f64, vt: f64, dt: f64, state: ti.i32, h: vec2):
-        return _softening_point(c, w, U, fs_old, vs, vt, dt, state, h, stiffness, surface, cap)
+    def point(c, w: f64, U: f64, fs_old: vec2, vs: f64, vt: f64, dt: f64, state: ti.i32, h: vec2, U_before: f64):
+        return _softening_point(c, w, U, fs_old, vs, vt, dt, state, h, U_before, stiffness, surface, cap)
 
     name = "gcm-softening" + "-bilinear" * bilinear + "-surface" * surface + "-cap" * cap
     return BondLaw(name, _GCM_COLUMNS, softening_constants, load, point, softening_closed_forms,

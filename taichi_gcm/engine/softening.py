@@ -25,7 +25,7 @@ and cohesion ``Fs`` (eq. 19-20, weighted, SPEC §2) and friction ``mu``:
   ``dD``: the step solves it exactly, ``dD = (p a + q b) / (1 - p Fnt - q Fs)`` with the excesses
   ``a``, ``b`` over the envelope and ``p = 1 / (kn w_c1)``, ``q = 1 / (ks w_c2)`` of the active
   branches (no lag of a step, no iteration; a branch that the shrinking envelope activates
-  within the step is added and the step solved again);
+  within the step is added and the step solved once more);
 * a point past its strength is POINT_SOFTENING (not a crack: neither logged nor counted); only
   such a point's history is read and written (kernels.law_point_history), so the intact
   points of a softening scene cost what the brittle law's do, plus a few flops;
@@ -49,13 +49,24 @@ of the cohesion along its envelope, ``(dw Fnt + ds Fs) (1 - D - dD / 2)`` (exact
 is linear over the step), and slips ``ds mu <Fn>`` (friction); so a pulled or sheared point
 releases ``G_f w_j pi Rb^2`` in all, to round-off. The step it cracks loses, as the brittle
 point's, its trial elastic energy minus the cracked point's, of which the friction ``mu Fn``
-times the slip of that return is slipped and the rest released; a cracked point slips its
-trial shear energy minus the returned one.
+times the slip of that return is slipped and the rest released (a tension crack: the energy of
+the step's midpoint, ``sqrt(E_before E_trial)``, as the brittle law's, laws._softening_point);
+a cracked point slips the force before the step times the slip (laws._gcm_point).
 """
 import taichi as ti
 
 from taichi_gcm.engine import schema as S
 from taichi_gcm.engine.fields import vec2
+
+
+@ti.func
+def softening_normal_force(U, wp, kn):
+    """The elastic normal force [N] of a point of approach ``U`` [m] and plastic opening
+    ``wp`` [m]: ``kn U`` in compression, ``min(kn (U + wp), 0)`` in tension."""
+    Fn = kn * U
+    if U < 0.0:
+        Fn = ti.min(kn * (U + wp), 0.0)
+    return Fn
 
 
 @ti.func
@@ -83,11 +94,12 @@ def damage_step(a, b, ta, sa, kn, ks, fnt, fs_j, wc1, wc2):
 
 
 @ti.func
-def softening_point_law(U, fs, state, h, kn, ks, fnt, fs_j, mu, wc1, wc2, fnc, gap,
+def softening_point_law(U, fs, fs_old, state, h, kn, ks, fnt, fs_j, mu, wc1, wc2, fnc, gap,
                         surface: ti.template(), cap: ti.template()):
     """The softening local-point law (module docstring).
 
     U, fs  : accumulated approach [m] (compression > 0), trial shear force in the bond frame [N]
+    fs_old : the shear force before the step [N] (a cracked point's friction work, as laws')
     state  : POINT_INTACT / POINT_SOFTENING / POINT_TENSION / POINT_SHEAR / POINT_SLIT
     h      : the point's history (D [-], w_p [m]) before the step (zeros for POINT_INTACT)
     kn, ks : the point's stiffnesses [N/m]; fnt, fs_j : its tensile strength and cohesion [N]
@@ -95,9 +107,7 @@ def softening_point_law(U, fs, state, h, kn, ks, fnt, fs_j, mu, wc1, wc2, fnc, g
     gap, surface : where a cracked point pushes again (laws.point_law)
     Returns (Fn, fs, state, cracked_now, (D, w_p), (released, slipped) [J])."""
     D, wp = h[0], h[1]
-    Fn = kn * U
-    if U < 0.0:
-        Fn = ti.min(kn * (U + wp), 0.0)
+    Fn = softening_normal_force(U, wp, kn)
     fn_trial, fs_trial = Fn, fs
     cracked_now = 0
     released, slipped = 0.0, 0.0
@@ -112,12 +122,15 @@ def softening_point_law(U, fs, state, h, kn, ks, fnt, fs_j, mu, wc1, wc2, fnc, g
         ta, sa = ti.cast(a > 0.0, ti.i32), ti.cast(b > 0.0, ti.i32)
         if ta != 0 or sa != 0:
             x = damage_step(a, b, ta, sa, kn, ks, fnt, fs_j, wc1, wc2)
-            if x >= 0.0 and ta == 0 and a + fnt * x > 0.0:      # the shrinking envelope reaches it
-                ta = 1
-                x = damage_step(a, b, ta, sa, kn, ks, fnt, fs_j, wc1, wc2)
-            if x >= 0.0 and sa == 0 and b + fs_j * x > 0.0:
-                sa = 1
-                x = damage_step(a, b, ta, sa, kn, ks, fnt, fs_j, wc1, wc2)
+            if x >= 0.0:
+                # a branch the shrinking envelope reaches within the step joins it, and the
+                # step is solved again (a branch that only this second solve would add waits
+                # for the next step: rarer still, and off by its share of one step's dD)
+                ta2 = ti.max(ta, ti.cast(a + fnt * x > 0.0, ti.i32))
+                sa2 = ti.max(sa, ti.cast(b + fs_j * x > 0.0, ti.i32))
+                if ta2 != ta or sa2 != sa:
+                    ta, sa = ta2, sa2
+                    x = damage_step(a, b, ta, sa, kn, ks, fnt, fs_j, wc1, wc2)
             if x < 0.0 or x >= 1.0 - D:
                 state = ti.select(ta != 0, S.POINT_TENSION, S.POINT_SHEAR)
                 cracked_now = 1
@@ -156,5 +169,5 @@ def softening_point_law(U, fs, state, h, kn, ks, fnt, fs_j, mu, wc1, wc2, fnc, g
                 slipped = limit * (fs_trial.norm() - fs.norm()) / ks
             released = 0.5 * (fn_trial * fn_trial - Fn * Fn) / kn + 0.5 * lost / ks - slipped
         elif lost > 0.0:
-            slipped = 0.5 * lost / ks
+            slipped = fs_old.dot(fs_trial - fs) / ks    # the force before the step times the slip
     return Fn, fs, state, cracked_now, vec2(D, wp), vec2(released, slipped)
