@@ -212,7 +212,11 @@ class Driver:
 
     def _survey(self, strain: float) -> tuple[float, float]:
         """(share of the compression carried across gaps, energy residual) now, from one pass
-        of the stored-energy kernel (engine/energy.py); the budget's terms go to energy.csv."""
+        of the stored-energy kernel (engine/energy.py); the budget's terms go to energy.csv.
+        The "surface" reading carries nothing across gaps by construction: without the energy
+        budget its share is 0 without the pass."""
+        if not self.energy and self.sv.features.surface_contact:
+            return 0.0, math.nan
         stored = stored_energy(self.sv)
         share = compression_across_gaps(self.sv, stored)["share"]
         if not self.energy:
