@@ -27,11 +27,12 @@ D0 = FNT / KN                                    # opening at the tensile streng
 
 
 @ti.kernel
-def _walk(path: nd2, par: nd1, out: nd2, cap: ti.template(), brittle: ti.template()):
+def _walk(path: nd2, par: nd1, const: nd2, out: nd2, cap: ti.template(), brittle: ti.template()):
     """One point along ``path`` rows (U, slip increment along s, along t), carrying its shear
-    force, state and history: ``par`` = (kn, ks, fnt, fs, mu, wc1, wc2, fnc); ``out`` rows =
-    (Fn, Fs_s, Fs_t, state, cracked_now, D, w_p, released, slipped); ``brittle`` walks the
-    paper's point law (laws.point_law) instead."""
+    force, state and history: ``par`` = (kn, ks, fnt, fs, mu, wc1, wc2, fnc), ``const`` a one-row
+    bond_const with the critical opening and slip; ``out`` rows = (Fn, Fs_s, Fs_t, state,
+    cracked_now, D, w_p, released, slipped); ``brittle`` walks the paper's point law
+    (laws.point_law) instead."""
     ti.loop_config(serialize=True)
     for _ in range(1):
         fs = vec2(0.0, 0.0)
@@ -47,8 +48,8 @@ def _walk(path: nd2, par: nd1, out: nd2, cap: ti.template(), brittle: ti.templat
                                                         0.0, False)
             else:
                 Fn, fs, state, cracked, h, lost = softening_point_law(
-                    path[k, 0], fs, fs_old, state, h, par[0], par[1], par[2], par[3], par[4], par[5], par[6], par[7],
-                    0.0, False, cap)
+                    path[k, 0], fs, fs_old, state, h, par[0], par[1], par[2], par[3], par[4], par[7], 0.0, const, 0,
+                    False, cap)
             out[k, 0], out[k, 1], out[k, 2], out[k, 3], out[k, 4] = Fn, fs[0], fs[1], state, cracked
             out[k, 5], out[k, 6], out[k, 7], out[k, 8] = h[0], h[1], lost[0], lost[1]
 
@@ -61,9 +62,13 @@ def walk(U, slip, wc1=0.0, wc2=0.0, mu=A1.mu, fnc=None, brittle=False):
     path = np.stack([U, ds, np.zeros_like(U)], 1)
     par = np.array([KN, KS, FNT, FS, mu, wc1, wc2, 0.0 if fnc is None else fnc])
     a, p, o = ti.ndarray(ti.f64, path.shape), ti.ndarray(ti.f64, (8,)), ti.ndarray(ti.f64, (len(U), 9))
+    c = ti.ndarray(ti.f64, (1, K.N_BOND_CONST))
+    row = np.zeros((1, K.N_BOND_CONST))
+    row[0, K.BC_WC1], row[0, K.BC_WC2] = wc1, wc2
     a.from_numpy(path)
     p.from_numpy(par)
-    _walk(a, p, o, fnc is not None, brittle)
+    c.from_numpy(row)
+    _walk(a, p, c, o, fnc is not None, brittle)
     return o.to_numpy()
 
 

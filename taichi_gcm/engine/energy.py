@@ -40,28 +40,29 @@ TERMS = ("boundary_work", "strain_intact", "strain_cracked", "strain_contacts", 
 
 
 @ti.func
-def _point_energy(law: ti.template(), consts, w, U, e, j, dt, state, point_f: ti.template()):
+def _point_energy(law: ti.template(), consts, w, U, e, j, dt, state, bond_const: ti.template(), point_f: ti.template()):
     fn, _, _, _, energy = law.point(consts, w, U, vec2(point_f[e, j, S.PT_FS], point_f[e, j, S.PT_FT]), 0.0, 0.0,
                                     dt, state)
     return fn, energy
 
 
 @ti.func
-def _point_energy_history(law: ti.template(), consts, w, U, e, j, dt, state, point_f: ti.template()):
+def _point_energy_history(law: ti.template(), consts, w, U, e, j, dt, state, bond_const: ti.template(),
+                          point_f: ti.template()):
     h = vec2(0.0, 0.0)
     if state == S.POINT_SOFTENING:
         h = vec2(point_f[e, j, S.PT_D], point_f[e, j, S.PT_WP])
     fn, _, _, _, energy, _ = law.point(consts, w, U, vec2(point_f[e, j, S.PT_FS], point_f[e, j, S.PT_FT]), 0.0,
-                                       0.0, dt, state, h, U)
+                                       0.0, dt, state, h, U, bond_const, e)
     return fn, energy
 
 
 @ti.func
-def point_energy(law: ti.template(), consts, w, U, e, j, dt, state, point_f: ti.template()):
+def point_energy(law: ti.template(), consts, w, U, e, j, dt, state, bond_const: ti.template(), point_f: ti.template()):
     """(normal force [N], energy terms [J]) of point j of bond e as it stands (no motion),
     with its history where the law has one (laws.BondLaw.history)."""
     return ti.static(_point_energy_history if law.history else _point_energy)(law, consts, w, U, e, j, dt, state,
-                                                                              point_f)
+                                                                              bond_const, point_f)
 
 
 def make_stored(hot):
@@ -90,7 +91,7 @@ def make_stored(hot):
                             state = point_int[e, j, S.PI_STATE]
                             U = point_f[e, j, S.PT_U]
                             fn, energy = point_energy(features.bond_law, consts, layout[j, S.LY_W], U, e, j, dt,
-                                                      state, point_f)
+                                                      state, bond_const, point_f)
                             fn_all += ti.max(fn, 0.0)
                             if state == S.POINT_INTACT or state == S.POINT_SOFTENING:
                                 intact += energy[2]

@@ -43,7 +43,8 @@ BOND_TURN_COS = 0.5
 
 
 @ti.func
-def law_point(e, j, consts, wj, U, vs, vt, dt, law: ti.template(), point_f: ti.template(), point_int: ti.template()):
+def law_point(e, j, consts, wj, U, vs, vt, dt, law: ti.template(), bond_const: ti.template(), point_f: ti.template(),
+              point_int: ti.template()):
     """The bond ``law``'s point (laws.BondLaw.point) at point j of bond e.
 
     A point that cracks in tension loses, in the energy budget, the energy of the step's
@@ -61,8 +62,8 @@ def law_point(e, j, consts, wj, U, vs, vt, dt, law: ti.template(), point_f: ti.t
 
 
 @ti.func
-def law_point_history(e, j, consts, wj, U, vs, vt, dt, law: ti.template(), point_f: ti.template(),
-                      point_int: ti.template()):
+def law_point_history(e, j, consts, wj, U, vs, vt, dt, law: ti.template(), bond_const: ti.template(),
+                      point_f: ti.template(), point_int: ti.template()):
     """``law_point`` of a law with a point history (laws.BondLaw.history), the columns point_f
     (PT_D, PT_WP) only its scenes allocate: read only for a POINT_SOFTENING point (an intact
     one has none: zeros), written only where the point softens or cracks; a point that starts
@@ -73,7 +74,7 @@ def law_point_history(e, j, consts, wj, U, vs, vt, dt, law: ti.template(), point
     if state0 == POINT_SOFTENING:
         h = vec2(point_f[e, j, PT_D], point_f[e, j, PT_WP])
     Fn, fs, state, cracked, energy, h = law.point(consts, wj, U, vec2(point_f[e, j, PT_FS], point_f[e, j, PT_FT]),
-                                                  vs, vt, dt, state0, h, point_f[e, j, PT_U])
+                                                  vs, vt, dt, state0, h, point_f[e, j, PT_U], bond_const, e)
     if state == POINT_SOFTENING or cracked != 0:
         point_f[e, j, PT_D] = h[0]
         point_f[e, j, PT_WP] = h[1]
@@ -87,8 +88,8 @@ LAW_POINT = {False: law_point, True: law_point_history}          # by BondLaw.hi
 
 @ti.func
 def bond_point(e, j, layout: ti.template(), R, c0n, c0s, c0t, csn, cst, ctn, cts, n, s, t, x0,
-               dt, step, consts, law: ti.template(), point_f: ti.template(), point_int: ti.template(),
-               flags: ti.template(), log: ti.template()):
+               dt, step, consts, law: ti.template(), bond_const: ti.template(), point_f: ti.template(),
+               point_int: ti.template(), flags: ti.template(), log: ti.template()):
     """Local point j of bond e: kinematics (eq. 8-10), the bond ``law``'s point (trial
     forces, eq. 11-12, and the point law, with the bond's ``consts`` from ``law.load``),
     the crack record. Returns its contributions (Fn, Fs_s, Fs_t, t Fn, s Fn,
@@ -103,7 +104,7 @@ def bond_point(e, j, layout: ti.template(), R, c0n, c0s, c0t, csn, cst, ctn, cts
     vt = c0t + pa * cst
     U = point_f[e, j, PT_U] - vn * dt                           # approach > 0
     Fn, fs, state, cracked, energy = ti.static(LAW_POINT[law.history])(e, j, consts, wj, U, vs, vt, dt, law,
-                                                                       point_f, point_int)
+                                                                       bond_const, point_f, point_int)
     point_f[e, j, PT_U] = U
     point_f[e, j, PT_FS] = fs[0]
     point_f[e, j, PT_FT] = fs[1]
@@ -183,14 +184,14 @@ def bond_phase(bond_ab: ti.template(), bond_const: ti.template(), layout: ti.tem
         if ti.static(n_points <= UNROLL_POINTS):
             for j in ti.static(range(n_points)):
                 part, energy = bond_point(e, j, layout, R, c0n, c0s, c0t, csn, cst, ctn, cts, n, s, t, x0,
-                                          dt, step, consts, features.bond_law,
+                                          dt, step, consts, features.bond_law, bond_const,
                                           point_f, point_int, flags, log)
                 acc += part
                 lost += energy
         else:
             for j in range(n_points):
                 part, energy = bond_point(e, j, layout, R, c0n, c0s, c0t, csn, cst, ctn, cts, n, s, t, x0,
-                                          dt, step, consts, features.bond_law,
+                                          dt, step, consts, features.bond_law, bond_const,
                                           point_f, point_int, flags, log)
                 acc += part
                 lost += energy

@@ -270,7 +270,8 @@ class BondLaw:
     ``history``: the law carries a per-point history, point_f ``(PT_D, PT_WP)`` (allocated only
     where ``Features.softening``): its ``point`` then takes it as a ninth argument ``h`` (vec2;
     zeros unless the point is POINT_SOFTENING, the only state whose history the callers read)
-    and the approach before the step ``U_before`` as a tenth (its energy terms' midpoint), and
+    and the approach before the step ``U_before`` as a tenth (its energy terms' midpoint), then
+    ``bond_const, e`` (the constants it needs only where a point yields, read there), and
     returns ``h`` updated as a sixth result, ``(Fn, Fs, state, cracked_now, energy, h)``;
     the callers (kernels.bond_point, energy's stored-energy kernel) choose the call form under
     ``ti.static``, so the laws without history compile as before."""
@@ -299,29 +300,30 @@ GCM_BILINEAR_SURFACE = BondLaw("gcm-bilinear-surface", _GCM_COLUMNS, gcm_constan
 @ti.func
 def _softening_load(bond_const: ti.template(), e, surface: ti.template(), cap: ti.template()):
     """Bond e's constants of the softening law: ``gcm_load``'s six, the gap (0 without
-    ``surface``), the critical opening and slip [m], the compressive cap [N] (0 without ``cap``)."""
+    ``surface``), the compressive cap [N] (0 without ``cap``); the critical opening and slip
+    are read by the point law only where a point yields (softening.softening_point_law)."""
     gap, fnc = 0.0, 0.0
     if ti.static(surface):
         gap = bond_const[e, S.BC_GAP]
     if ti.static(cap):
         fnc = bond_const[e, S.BC_FNC]
     return ti.Vector([bond_const[e, S.BC_KN], bond_const[e, S.BC_KN_T], bond_const[e, S.BC_KS],
-                      bond_const[e, S.BC_FNT], bond_const[e, S.BC_FS], bond_const[e, S.BC_MU], gap,
-                      bond_const[e, S.BC_WC1], bond_const[e, S.BC_WC2], fnc], f64)
+                      bond_const[e, S.BC_FNT], bond_const[e, S.BC_FS], bond_const[e, S.BC_MU], gap, fnc], f64)
 
 
 @ti.func
 def _softening_point(c, w: f64, U: f64, fs_old: vec2, vs: f64, vt: f64, dt: f64, state: ti.i32, h: vec2,
-                     U_before: f64, normal_stiffness: ti.template(), surface: ti.template(), cap: ti.template()):
+                     U_before: f64, bond_const: ti.template(), e, normal_stiffness: ti.template(),
+                     surface: ti.template(), cap: ti.template()):
     """``_gcm_point`` with the softening point law (softening.py), the point history ``h``
-    (D, w_p) and the approach before the step ``U_before`` [m]: (Fn, Fs, state, cracked_now,
-    energy, h). A point that cracks in tension releases the energy of the step's midpoint,
+    (D, w_p), the approach before the step ``U_before`` [m] and the bond's constants
+    ``bond_const[e]`` (read where a point yields): (Fn, Fs, state, cracked_now, energy, h). A point that cracks in tension releases the energy of the step's midpoint,
     ``sqrt(E_before E_trial)`` minus what it keeps, as kernels.law_point has the brittle law's."""
     kn_j = normal_stiffness(U, w, c[0], c[1])
     ks_j = w * c[2]
     fs = fs_old - (ks_j * dt) * vec2(vs, vt)
     Fn, fs_new, state_new, cracked, h_new, lost = softening_point_law(
-        U, fs, fs_old, state, h, kn_j, ks_j, w * c[3], w * c[4], c[5], c[7], c[8], w * c[9], c[6], surface, cap)
+        U, fs, fs_old, state, h, kn_j, ks_j, w * c[3], w * c[4], c[5], w * c[7], c[6], bond_const, e, surface, cap)
     stored = spring_energy(Fn, fs_new.norm_sqr(), kn_j, ks_j)
     released = lost[0]
     if cracked != 0 and state_new == S.POINT_TENSION:           # rare; dropped where unused
@@ -366,8 +368,10 @@ def _softening_law(bilinear: bool, surface: bool, cap: bool) -> BondLaw:
         return _softening_load(bond_const, e, surface, cap)
 
     @ti.func
-    def point(c, w: f64, U: f64, fs_old: vec2, vs: f64, vt: f64, dt: f64, state: ti.i32, h: vec2, U_before: f64):
-        return _softening_point(c, w, U, fs_old, vs, vt, dt, state, h, U_before, stiffness, surface, cap)
+    def point(c, w: f64, U: f64, fs_old: vec2, vs: f64, vt: f64, dt: f64, state: ti.i32, h: vec2, U_before: f64,
+              bond_const: ti.template(), e):
+        return _softening_point(c, w, U, fs_old, vs, vt, dt, state, h, U_before, bond_const, e, stiffness,
+                                surface, cap)
 
     name = "gcm-softening" + "-bilinear" * bilinear + "-surface" * surface + "-cap" * cap
     return BondLaw(name, _GCM_COLUMNS, softening_constants, load, point, softening_closed_forms,

@@ -94,7 +94,7 @@ def damage_step(a, b, ta, sa, kn, ks, fnt, fs_j, wc1, wc2):
 
 
 @ti.func
-def softening_point_law(U, fs, fs_old, state, h, kn, ks, fnt, fs_j, mu, wc1, wc2, fnc, gap,
+def softening_point_law(U, fs, fs_old, state, h, kn, ks, fnt, fs_j, mu, fnc, gap, bond_const: ti.template(), e,
                         surface: ti.template(), cap: ti.template()):
     """The softening local-point law (module docstring).
 
@@ -103,18 +103,36 @@ def softening_point_law(U, fs, fs_old, state, h, kn, ks, fnt, fs_j, mu, wc1, wc2
     state  : POINT_INTACT / POINT_SOFTENING / POINT_TENSION / POINT_SHEAR / POINT_SLIT
     h      : the point's history (D [-], w_p [m]) before the step (zeros for POINT_INTACT)
     kn, ks : the point's stiffnesses [N/m]; fnt, fs_j : its tensile strength and cohesion [N]
-    wc1, wc2 : critical opening and slip [m] (0: brittle in that mode); fnc : the cap [N]
-    gap, surface : where a cracked point pushes again (laws.point_law)
+    fnc    : the cap [N]; gap, surface : where a cracked point pushes again (laws.point_law)
+    bond_const, e : the bond's constants, of which the critical opening and slip [m]
+             (BC_WC1, BC_WC2; 0: brittle in that mode) are read only where the point yields
+             (read once per bond, as the others, they cost ~10% of a step in SoA fields: two
+             more memory streams for a value that most steps never need)
     Returns (Fn, fs, state, cracked_now, (D, w_p), (released, slipped) [J])."""
     D, wp = h[0], h[1]
-    Fn = softening_normal_force(U, wp, kn)
-    fn_trial, fs_trial = Fn, fs
+    Fn = kn * U
+    fs_trial = fs
     cracked_now = 0
     released, slipped = 0.0, 0.0
-    if state == S.POINT_INTACT or state == S.POINT_SOFTENING:
+    # the strength test: an intact point's is the brittle law's (D = 0, w_p = 0), the common
+    # case at the brittle law's cost; a softening point's uses its history
+    press = ti.max(Fn, 0.0)
+    if ti.static(cap):
+        press = ti.min(press, fnc)
+    yields = 0
+    if state == S.POINT_INTACT:
+        if Fn < -fnt or fs.norm() > fs_j + mu * press:
+            yields = 1
+    elif state == S.POINT_SOFTENING:
+        Fn = softening_normal_force(U, wp, kn)
         press = ti.max(Fn, 0.0)
         if ti.static(cap):
             press = ti.min(press, fnc)
+        if -Fn > (1.0 - D) * fnt or fs.norm() > (1.0 - D) * fs_j + mu * press:
+            yields = 1
+    fn_trial = Fn
+    if yields != 0:
+        wc1, wc2 = bond_const[e, S.BC_WC1], bond_const[e, S.BC_WC2]
         fric = mu * press
         mag = fs.norm()
         a = -Fn - (1.0 - D) * fnt                       # tension beyond the (softened) strength
