@@ -34,7 +34,7 @@ RUN_FILES = ("result.json", "history.csv", "membrane.csv", "energy.csv", "cracks
              "crack_growth.gif", "crack_growth.mp4")
 RUN_PATTERNS = ("crack_*.png",)
 RUN_DIRS = ("checkpoints", "snapshots", "vtk")
-CAMPAIGN_FILES = ("table2.json", "table2.md", "study.json", "study.md")
+CAMPAIGN_FILES = ("table2.json", "table2.md", "study.json", "study.md", "calibration.json", "calibration.md")
 _NO_FLOCK = {errno.ENOLCK, errno.EOPNOTSUPP, errno.ENOSYS, errno.EINVAL}
 
 

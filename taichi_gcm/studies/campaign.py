@@ -124,8 +124,9 @@ def check_scheduler(address: str) -> None:
 
 
 def run_dir_name(req: RunRequest) -> str:
+    """SET-TEST[-CONFINEMENT]; a set from a parameter file (FILE.toml:SET) by its name."""
     tail = f"-{req.confinement_MPa:g}MPa" if lab_test(req.test).membrane else ""
-    return f"{req.params}-{req.test}{tail}"
+    return f"{req.params.split(':')[-1]}-{req.test}{tail}"
 
 
 def _worker(req: RunRequest, out_dir: str, threads: int, command=None) -> dict:
@@ -194,14 +195,22 @@ def finished_result(req: RunRequest, run_dir) -> dict | None:
 
 
 def _execute(runs, out, workers, scheduler, threads, log, overwrite=False):
-    dirs = [str(out / run_dir_name(r)) for r in runs]
+    cmd = command(call_repr("taichi_gcm.studies.campaign.run_campaign", str(out)))
+    return execute_runs(runs, [str(out / run_dir_name(r)) for r in runs], workers, scheduler, threads, log,
+                        overwrite, cmd)
+
+
+def execute_runs(runs, dirs, workers, scheduler, threads, log, overwrite=False, cmd=None) -> list[dict]:
+    """Each request of ``runs`` into its directory of ``dirs``: a finished run of the same
+    request there is reused (``finished_result``), the rest run in one go (process pool,
+    Dask, or this process); a directory holding a finished run of other settings is refused
+    before any run starts unless ``overwrite``. Returns the result dicts in order."""
     done = {i: finished_result(r, d) for i, (r, d) in enumerate(zip(runs, dirs))}
     done = {i: res for i, res in done.items() if res is not None}
     for i in sorted(done):
         log(f"reused {run_dir_name(runs[i])}: a finished run of the same request is in {dirs[i]}")
     todo = [i for i in range(len(runs)) if i not in done]
     stale_results([dirs[i] for i in todo], overwrite)           # before any run starts
-    cmd = command(call_repr("taichi_gcm.studies.campaign.run_campaign", str(out)))
     fresh = _execute_all([runs[i] for i in todo], [dirs[i] for i in todo], workers, scheduler, threads, log, cmd)
     done.update(zip(todo, fresh))
     return [done[i] for i in range(len(runs))]

@@ -1,0 +1,402 @@
+"""``taichi-gcm calibrate``: micro-parameters from macro targets (issue 17).
+
+Given targets (E, nu, q_u, sigma_t, phi, c; by default the Lac du Bonnet granite of SPEC §6)
+and free micro-parameters with bounds around a base set (calibrate_space), a bounded
+least-squares search (``scipy.optimize.least_squares``, trust-region reflective, in the
+normalised space) drives one *evaluation* per point: the Table 2 campaign's runs of that
+parameter set (uniaxial, triaxials, Brazilian; campaign.plan, execute_runs, summarise: the
+same Mohr-Coulomb fit) on small specimens at the 4x rate, stopped at 90 % of the peak. The
+Jacobian is a forward difference whose columns are evaluated together, in a process pool
+(``--workers``) or on a Dask cluster (``--scheduler``). After the search: the sensitivity of
+every macro quantity to every free parameter at the best point, the parameter uncertainty
+from that Jacobian (calibrate_report), and optionally the best set on the paper's coarse
+specimens (``--verify coarse``).
+
+Restartable: an evaluation lives in ``OUT/evals/cal-<key>/`` (``params.toml``, its runs,
+``eval.json``), ``key`` a digest of the Material and of the run settings, so the same point
+of a restarted search names the same directory and is not run again; the search is
+deterministic, so a restart with the same settings replays it from those files. The budget
+(``max_runs``) counts the runs of every distinct evaluation, reused or new.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import time
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from taichi_gcm.engine.materials import FILE_UNITS, Material
+from taichi_gcm.engine.schema import DEFAULT_CRACKED_CONTACT
+from taichi_gcm.errors import InputError
+from taichi_gcm.labtests import BRAZILIAN, UNIAXIAL, lab_test
+from taichi_gcm.provenance import call_repr, command
+from taichi_gcm.rundir import check_campaign_dir, locked
+from taichi_gcm.runio import atomic_write, write_json
+from taichi_gcm.studies.calibrate_space import (DEFAULT_FREE, GRANITE, check_targets, fit_error, make_space,
+                                                residuals)
+
+FAST_RATE = 4.0        # x the paper's rate: the converged fast rate of docs/study.md, table2's
+VERIFY_CONFINEMENTS = (10.0, 40.0)   # --verify of a calibration without triaxials: every target measured
+
+
+@dataclass(frozen=True)
+class CalibrationSettings:
+    """What a calibration fits and runs. ``bounds``: ((name, lo, hi), ...) in file units over
+    the defaults; ``max_runs``: lab-test runs at most (sensitivity included); ``initial``: Latin
+    hypercube points evaluated with the base before the local search; ``step``: the finite
+    difference in the normalised space; ``verify``: CYLINDER[,DISC] run with the best set, at
+    ``verify_confinements`` (None: the calibration's, or VERIFY_CONFINEMENTS if it has none)."""
+
+    base: str = "GCM-S3"
+    free: tuple = DEFAULT_FREE
+    bounds: tuple = ()
+    targets: tuple = GRANITE
+    assembly: str = "small"
+    disc: str = "small-disc"
+    confinements_MPa: tuple = (10.0, 40.0)
+    rate: float = FAST_RATE * UNIAXIAL.rate
+    brazilian_rate: float = FAST_RATE * BRAZILIAN.rate
+    stop_fraction: float = 0.9
+    layout: str = "gcm5"
+    cracked_contact: str = DEFAULT_CRACKED_CONTACT
+    max_runs: int = 120
+    initial: int = 0
+    step: float = 0.05
+    seed: int = 0
+    sensitivity: bool = True
+    verify: str | None = None
+    max_steps: int | None = None      # a step cap per run (smoke tests; None: run to the stop)
+    verify_confinements: tuple | None = None
+
+    @property
+    def runs_per_eval(self) -> int:
+        return 2 + len(self.confinements_MPa)
+
+    @property
+    def max_evals(self) -> int:
+        return self.max_runs // self.runs_per_eval
+
+    def runs(self, assembly: str | None = None, disc: str | None = None, confinements=None) -> dict:
+        """What an evaluation's runs depend on (with the Material, its key)."""
+        confinements = self.confinements_MPa if confinements is None else confinements
+        return dict(assembly=assembly or self.assembly, disc=disc or self.disc,
+                    confinements_MPa=[float(c) for c in confinements], rate=self.rate,
+                    brazilian_rate=self.brazilian_rate, stop_fraction=self.stop_fraction, layout=self.layout,
+                    cracked_contact=self.cracked_contact, max_steps=self.max_steps)
+
+    def verify_runs(self) -> dict | None:
+        """The run settings of --verify (None without)."""
+        if not self.verify:
+            return None
+        cyl, _, disc = str(self.verify).partition(",")
+        conf = self.verify_confinements
+        conf = conf if conf is not None else (self.confinements_MPa or VERIFY_CONFINEMENTS)
+        return self.runs(cyl.strip(), disc.strip() or BRAZILIAN.assembly_for(cyl.strip()), conf)
+
+
+class BudgetSpent(Exception):
+    """The next batch of evaluations would exceed the budget."""
+
+
+def eval_key(material: Material, runs: dict) -> str:
+    """12 hex digits of the Material (but its name) and the run settings."""
+    mat = {k: v for k, v in asdict(material).items() if k != "name"}
+    blob = json.dumps(dict(material=mat, runs=runs), sort_keys=True)
+    return hashlib.sha1(blob.encode()).hexdigest()[:12]
+
+
+def material_toml(material: Material) -> str:
+    """The parameter-file table of ``material`` (specimens/lac_du_bonnet.toml's keys)."""
+    lines = [f"[{material.name}]   # taichi-gcm calibrate"]
+    for key, (name, factor) in FILE_UNITS.items():
+        value = getattr(material, name)
+        if value is not None:
+            lines.append(f"{key} = {float(f'{value / factor:.12g}')!r}")
+    return "\n".join(lines) + "\n"
+
+
+def check_calibration(s: CalibrationSettings, workers: int = 1, scheduler: str | None = None, threads=None):
+    """Every input before a directory is made or genesis runs: targets, free parameters and
+    bounds, the base set, triaxials for phi and c, the budget, the step, and the runs of the
+    base set (and of --verify) as the campaign checks them. Returns the Space; InputError
+    otherwise."""
+    from taichi_gcm.engine.backend import check_threads
+    from taichi_gcm.labtests.request import check_request, resolve_material
+    from taichi_gcm.studies.campaign import CampaignSettings, check_campaign
+    targets = check_targets(s.targets)
+    space = make_space(resolve_material(s.base), s.free, {n: (lo, hi) for n, lo, hi in s.bounds})
+    triax = [t.label for t in targets if t.needs_triaxials]
+    if triax and not s.confinements_MPa:
+        raise InputError(f"targets {', '.join(triax)} need triaxial runs: give --confinements (e.g. 10,40) "
+                         f"or switch them off (--{triax[0].replace('_', '-')} off)")
+    if not (isinstance(s.step, float) and 0 < s.step <= 0.5):
+        raise InputError(f"--step must be in (0, 0.5] (a fraction of each bound range), got {s.step!r}")
+    if isinstance(s.initial, bool) or not isinstance(s.initial, int) or s.initial < 0:
+        raise InputError(f"--initial must be a whole number >= 0, got {s.initial!r}")
+    if not (isinstance(s.stop_fraction, float) and 0 < s.stop_fraction < 1):
+        raise InputError(f"--stop-fraction must be in (0, 1), got {s.stop_fraction!r}")
+    n = len(space.names)
+    need = 2 + n + (n if s.sensitivity else 0)
+    if isinstance(s.max_runs, bool) or not isinstance(s.max_runs, int) or s.max_evals < need:
+        raise InputError(f"--max-runs {s.max_runs} allows {max(s.max_evals, 0)} evaluations of {s.runs_per_eval} "
+                         f"runs; {n} free parameters need at least {need} (the start, a Jacobian, a step"
+                         f"{', the sensitivity' if s.sensitivity else ''}): --max-runs {need * s.runs_per_eval}")
+    check_threads(threads)
+    camp = CampaignSettings(sets=(s.base,), confinements_MPa=tuple(s.confinements_MPa) or (1.0,),
+                            assembly=s.assembly, disc=s.disc, layout=s.layout, cracked_contact=s.cracked_contact,
+                            rate=s.rate, brazilian_rate=s.brazilian_rate)
+    check_campaign(camp, workers, scheduler)
+    verify = s.verify_runs()
+    if verify:
+        for req in _plan(s, s.base, verify)[1]:
+            check_request(req)
+    return space
+
+
+def _plan(s: CalibrationSettings, params: str, runs: dict):
+    """(campaign settings, run requests) of one evaluation: the campaign's plan for the
+    parameter set ``params`` with the calibration's stop fraction."""
+    from taichi_gcm.studies.campaign import CampaignSettings, plan
+    camp = CampaignSettings(sets=(params,), confinements_MPa=tuple(runs["confinements_MPa"]),
+                            assembly=runs["assembly"], disc=runs["disc"], layout=runs["layout"],
+                            cracked_contact=runs["cracked_contact"], rate=runs["rate"],
+                            brazilian_rate=runs["brazilian_rate"])
+    return camp, [replace(r, stop_fraction=runs["stop_fraction"], max_steps=runs["max_steps"]) for r in plan(camp)]
+
+
+@dataclass
+class RunEvaluator:
+    """Evaluations by lab-test runs: each point's parameter file and the campaign's runs in
+    its directory, every run of a batch in one pool (campaign.execute_runs)."""
+
+    settings: CalibrationSettings
+    out: Path
+    runs: dict
+    workers: int = 1
+    scheduler: str | None = None
+    threads: int | None = None
+    log: object = print
+    overwrite: bool = False
+    _ready: bool = field(default=False, repr=False)
+
+    def _prepare(self):
+        """Genesis once, here (as the campaign); Taichi in this process when it runs them."""
+        if self._ready:
+            return
+        from taichi_gcm.labtests.request import load_assembly
+        for name in (self.runs["assembly"], self.runs["disc"]):
+            load_assembly(name)
+        if self.workers == 1 and not self.scheduler:
+            from taichi_gcm.engine.backend import init
+            init("cpu", threads=self.threads)
+        self._ready = True
+
+    def __call__(self, jobs) -> list[dict]:
+        """jobs: [(key, Material, eval_dir)] -> [macros] (a campaign row, with sigma_ci / q_u,
+        the runs' wall time, how many ran now, their directories)."""
+        from taichi_gcm.studies.campaign import execute_runs, finished_result, run_dir_name, summarise
+        self._prepare()
+        plans, all_runs, all_dirs = [], [], []
+        for key, material, d in jobs:
+            toml = d / "params.toml"
+            text = material_toml(material)
+            if not toml.is_file() or toml.read_text() != text:
+                atomic_write(toml, text.encode())
+            camp, runs = _plan(self.settings, f"{toml.resolve()}:{material.name}", self.runs)
+            dirs = [str(d / run_dir_name(r)) for r in runs]
+            plans.append((camp, runs, dirs))
+            all_runs += runs
+            all_dirs += dirs
+        fresh = [finished_result(r, d) is None for r, d in zip(all_runs, all_dirs)]
+        cmd = command(call_repr("taichi_gcm.studies.calibrate.run_calibration", str(self.out)))
+        results = execute_runs(all_runs, all_dirs, self.workers, self.scheduler, self.threads, self.log,
+                               self.overwrite, cmd)
+        out, i = [], 0
+        for camp, runs, dirs in plans:
+            mine, new = results[i:i + len(runs)], sum(fresh[i:i + len(runs)])
+            i += len(runs)
+            row = summarise(camp, runs, mine)["sets"][camp.sets[0]]
+            uni = next(res for r, res in zip(runs, mine) if lab_test(r.test) is UNIAXIAL)
+            th = (uni.get("crack_analysis") or {}).get("thresholds") or {}
+            row.update(sigma_ci_over_qu=th.get("sigma_ci_over_peak"), sigma_cd_over_qu=th.get("sigma_cd_over_peak"),
+                       run_wall_s=sum(r["wall_s"] for r in mine), runs_made=int(new),
+                       run_dirs=[os.path.relpath(d, self.out) for d in dirs])
+            out.append(row)
+        return out
+
+
+class Evaluations:
+    """Every evaluation of one calibration, by key in the order first asked; an evaluation
+    already in ``out/evals`` (a restart) is read back, not run. ``budget``: distinct
+    evaluations at most; a batch that would pass it raises BudgetSpent before it runs."""
+
+    def __init__(self, out: Path, space, targets, evaluator, runs: dict, budget: int, log=print, on_batch=None):
+        self.out, self.space, self.targets, self.evaluator = out, space, targets, evaluator
+        self.runs, self.budget, self.log, self.on_batch = runs, budget, log, on_batch
+        self.rows: dict[str, dict] = {}
+        self.history: list[dict] = []
+
+    def point(self, u):
+        values = self.space.from_unit(u)
+        material = self.space.material(values, "cal")
+        key = eval_key(material, self.runs)
+        return key, values, material.with_(name=f"cal-{key}")
+
+    def batch(self, U, kind: str) -> list[dict]:
+        points = [self.point(u) for u in U]
+        new = list(dict.fromkeys(k for k, _, _ in points if k not in self.rows))
+        if len(self.rows) + len(new) > self.budget:
+            raise BudgetSpent
+        jobs, firsts = [], {}
+        for u, (key, values, material) in zip(U, points):
+            if key in self.rows or key in firsts:
+                continue
+            firsts[key] = (u, values, material)
+            row = self._stored(key)
+            if row is None:
+                jobs.append((key, material, self.out / "evals" / material.name))
+                jobs[-1][2].mkdir(parents=True, exist_ok=True)
+            else:
+                self._add(key, u, values, material, row, reused=True)
+        if jobs:
+            t0 = time.time()
+            macros = self.evaluator(jobs)
+            for (key, material, d), m in zip(jobs, macros):
+                u, values, _ = firsts[key]
+                record = dict(key=key, material=asdict(material), parameters=dict(zip(self.space.names, values)),
+                              runs=self.runs, macros=m)
+                write_json(d / "eval.json", record)
+                self._add(key, u, values, material, record, reused=False)
+            self.log(f"{kind}: {len(jobs)} evaluation(s) in {time.time() - t0:.0f} s")
+        rows = [self.rows[k] for k, _, _ in points]
+        self.history.append(dict(kind=kind, keys=[r["key"] for r in rows], errors=[r["error"] for r in rows],
+                                 best_error=self.best()["error"], evaluations=len(self.rows), new=len(jobs)))
+        if self.on_batch is not None:
+            self.on_batch()
+        return rows
+
+    def _stored(self, key: str) -> dict | None:
+        path = self.out / "evals" / f"cal-{key}" / "eval.json"
+        try:
+            record = json.loads(path.read_text())
+        except (OSError, ValueError):
+            return None
+        return record if record.get("key") == key and record.get("runs") == self.runs else None
+
+    def _add(self, key, u, values, material, record, reused: bool):
+        r = residuals(self.targets, record["macros"])
+        self.rows[key] = dict(key=key, index=len(self.rows), u=[float(x) for x in u],
+                              parameters=dict(zip(self.space.names, values)), macros=record["macros"],
+                              residuals={t.label: float(x) for t, x in zip(self.targets, r)},
+                              cost=float(np.dot(r, r)), error=fit_error(r), reused=reused,
+                              dir=f"evals/{material.name}")
+
+    def residual_vector(self, row) -> np.ndarray:
+        return np.array([row["residuals"][t.label] for t in self.targets], float)
+
+    def best(self) -> dict:
+        return min(self.rows.values(), key=lambda r: (r["cost"], r["index"]))
+
+
+def jacobian_points(u, step: float) -> tuple[list[np.ndarray], np.ndarray]:
+    """The forward-difference points around ``u`` (backward where a step would leave [0, 1])
+    and the signed steps."""
+    u = np.asarray(u, float)
+    steps = np.where(u + step <= 1.0, step, -step)
+    points = []
+    for j, h in enumerate(steps):
+        p = u.copy()
+        p[j] += h
+        points.append(p)
+    return points, steps
+
+
+def search(evals: Evaluations, s: CalibrationSettings, log=print) -> str:
+    """The search: the base (and ``initial`` Latin-hypercube points), then bounded least
+    squares (TRF) from the best of them. Returns why it stopped."""
+    from scipy.optimize import least_squares
+    from scipy.stats import qmc
+    n = len(evals.space.names)
+    start = [evals.space.start()]
+    if s.initial:
+        start += list(qmc.LatinHypercube(d=n, seed=s.seed).random(s.initial))
+    try:
+        evals.batch(start, "start")
+    except BudgetSpent:
+        return "budget spent"
+    x0 = np.array(evals.best()["u"])
+
+    def fun(u):
+        return evals.residual_vector(evals.batch([u], "step")[0])
+
+    def jac(u):
+        points, steps = jacobian_points(u, s.step)
+        center, *rows = evals.batch([u, *points], "jacobian")
+        r0 = evals.residual_vector(center)
+        return np.column_stack([(evals.residual_vector(r) - r0) / h for r, h in zip(rows, steps)])
+
+    try:
+        res = least_squares(fun, x0, jac=jac, bounds=(0.0, 1.0), method="trf", x_scale=1.0,
+                            ftol=1e-3, xtol=1e-3, gtol=1e-6, max_nfev=100 * max(s.max_evals, 1))
+    except BudgetSpent:
+        return "budget spent"
+    log(f"least squares: {res.message}")
+    return f"converged: {res.message.rstrip('.')}"
+
+
+def run_calibration(s: CalibrationSettings, out_dir, workers: int = 1, scheduler: str | None = None,
+                    threads: int | None = None, log=print, overwrite: bool = False, evaluator=None) -> dict:
+    """Calibrate (module docstring); write OUT/calibration.json and calibration.md after every
+    batch; return the record. ``evaluator``: jobs -> macros (RunEvaluator by default; a test
+    gives a closed form). ``out_dir`` is locked while it runs (rundir)."""
+    space = check_calibration(s, workers, scheduler, threads)
+    check_campaign_dir(out_dir, overwrite)
+    with locked(out_dir, note="calibration"):
+        return _run_calibration(s, space, Path(out_dir), workers, scheduler, threads, log, overwrite, evaluator)
+
+
+def _run_calibration(s, space, out, workers, scheduler, threads, log, overwrite, evaluator) -> dict:
+    from taichi_gcm.studies import calibrate_report as report
+    out.mkdir(parents=True, exist_ok=True)
+    threads = threads or max(1, (os.cpu_count() or 1) // max(workers, 1))
+    runs = s.runs()
+    custom = evaluator
+    evaluator = evaluator or RunEvaluator(s, out, runs, workers, scheduler, threads, log, overwrite)
+    t0, cpu0 = time.time(), _cpu_s()
+    n = len(space.names)
+    record = dict(command=command(call_repr("taichi_gcm.studies.calibrate.run_calibration", str(out))),
+                  settings=asdict(s), status="running")
+
+    def write():
+        record.update(report.summary(evals, s, space), wall_s=time.time() - t0, cpu_s=_cpu_s() - cpu0)
+        write_json(out / "calibration.json", record)
+        atomic_write(out / "calibration.md", report.format_markdown(record).encode())
+
+    evals = Evaluations(out, space, s.targets, evaluator, runs, s.max_evals - (n if s.sensitivity else 0), log, write)
+    record["status"] = search(evals, s, log)
+    best = evals.best()
+    if s.sensitivity:
+        evals.budget = s.max_evals
+        points, steps = jacobian_points(best["u"], s.step)
+        rows = evals.batch(points, "sensitivity")
+        record["sensitivity"] = report.sensitivity(evals, best, rows, steps)
+    vruns = s.verify_runs()
+    if vruns:
+        vev = custom or RunEvaluator(s, out, vruns, workers, scheduler, threads, log, overwrite)
+        row = Evaluations(out, space, s.targets, vev, vruns, 1, log).batch([best["u"]], "verify")[0]
+        record["verify"] = dict(assembly=vruns["assembly"], disc=vruns["disc"],
+                                confinements_MPa=vruns["confinements_MPa"], **{k: row[k] for k in
+                                ("key", "dir", "macros", "residuals", "error", "reused")})
+    write()
+    return record
+
+
+def _cpu_s() -> float:
+    """CPU seconds of this process and of its finished children (pool workers)."""
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
