@@ -275,10 +275,10 @@ def run_request(req: RunRequest, out_dir, progress: bool = False, checkpoint_eve
 
 def _study_bound(scene, load: LoadSettings, assembly_name: str | None) -> dict:
     """result.json's ``study_error_bound``: what the committed study found for the settings of
-    this scene (its layout and damping) and load (its rate)."""
+    this scene (its layout and damping) and load (its rate and rate control)."""
     m = scene.model
     return dict(study_error_bound=study_error_bound(scene.test, m.layout_name, m.alpha, load.rate_for(scene.lab),
-                                                    assembly_name))
+                                                    assembly_name, rate_control=load.rate_control))
 
 
 def check_resume_dir(run_dir) -> Path:

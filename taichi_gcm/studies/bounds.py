@@ -11,6 +11,7 @@ import math
 from pathlib import Path
 
 from taichi_gcm.labtests import lab_test
+from taichi_gcm.labtests.loading import FIXED
 from taichi_gcm.resources import package_dir
 
 STUDY_FILE = package_dir("taichi_gcm.data") / "study.json"
@@ -18,12 +19,14 @@ COARSE_STUDY_FILE = STUDY_FILE.with_name("study-coarse.json")
 
 
 def study_error_bound(test: str, layout: str, alpha: float, rate: float, assembly: str | None,
-                      study_file: Path | None = None) -> dict:
+                      study_file: Path | None = None, rate_control: str = FIXED) -> dict:
     """What the committed study (taichi_gcm/data/study.json) found for a run's settings: the row with
-    the same layout, damping and rate multiple, its errors against the reference, and on
-    which specimen the study was made. A setting the study did not cover says so."""
+    the same layout, damping, rate multiple and rate control, its errors against its own reference
+    (``error_vs_own_reference``: numerical for a rate or damping, a model difference for a layout;
+    ``studies.study_report``) and against the study's named reference, and on which specimen the
+    study was made. A setting the study did not cover says so."""
     if study_file is None and assembly in ("coarse", "brazilian-coarse") and COARSE_STUDY_FILE.is_file():
-        hit = study_error_bound(test, layout, alpha, rate, assembly, COARSE_STUDY_FILE)
+        hit = study_error_bound(test, layout, alpha, rate, assembly, COARSE_STUDY_FILE, rate_control)
         if hit["status"] == "studied":
             return hit                                # the study made on the run's own specimen
     path = Path(study_file or STUDY_FILE)
@@ -34,11 +37,16 @@ def study_error_bound(test: str, layout: str, alpha: float, rate: float, assembl
     except (OSError, ValueError) as exc:
         return dict(status=f"unreadable study file: {exc}", file=str(path))
     multiple = rate / lab_test(test).rate
-    for row in study.get("rows", []):
-        st = row["setting"]
-        if (row.get("supported") and st["layout"] == layout and math.isclose(st["alpha"], alpha)
-                and math.isclose(st["rate"], multiple, rel_tol=1e-6)):
-            return dict(status="studied", study_assembly=st["assembly"], run_assembly=assembly,
-                        setting=st, error_vs_reference=row["error_vs_reference"],
-                        reference=study["rows"][0]["setting"])
-    return dict(status="setting not covered by the study", rate_multiple=multiple, layout=layout, alpha=alpha)
+    hits = [row for row in study.get("rows", [])
+            if (row.get("supported") and row["setting"]["layout"] == layout
+                and math.isclose(row["setting"]["alpha"], alpha)
+                and math.isclose(row["setting"]["rate"], multiple, rel_tol=1e-6)
+                and row["setting"].get("rate_control", FIXED) == rate_control)]
+    if hits:                          # the named reference row has no own reference: a knob's row first
+        row = next((r for r in hits if "error_vs_own_reference" in r), hits[0])
+        own = {k: row[k] for k in ("error_vs_own_reference", "own_reference", "error_kind") if k in row}
+        return dict(status="studied", study_assembly=row["setting"]["assembly"], run_assembly=assembly,
+                    setting=row["setting"], **own, error_vs_reference=row["error_vs_reference"],
+                    reference=study["rows"][0]["setting"])
+    return dict(status="setting not covered by the study", rate_multiple=multiple, layout=layout, alpha=alpha,
+                rate_control=rate_control)
