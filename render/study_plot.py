@@ -68,8 +68,9 @@ def _axes(ax, title: str) -> None:
     ax.axhline(BOUND_PCT, color="grey", lw=0.8, ls=":")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.xaxis.set_major_formatter(FuncFormatter(_tick))
-    ax.xaxis.set_minor_formatter(FuncFormatter(_tick))
+    for axis in (ax.xaxis, ax.yaxis):
+        axis.set_major_formatter(FuncFormatter(_tick))
+        axis.set_minor_formatter(FuncFormatter(_tick))
     ax.set_xlabel("wall time per setting [s] (uniaxial + Brazilian)")
     ax.set_title(title, fontsize=9)
     ax.grid(True, which="both", alpha=0.3)
@@ -80,9 +81,15 @@ def plot_study(study: dict, out_png) -> Path:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
     rows = [r for r in study["rows"] if r.get("supported") and r.get("error_vs_own_reference")]
-    numerical = [r for r in rows if r.get("error_kind") == "numerical" and _series(r)]
+    numerical, seen = [], set()
+    for r in rows:                                   # each setting once: the base rate is every knob's
+        key = tuple(sorted(r["setting"].items()))
+        if r.get("error_kind") == "numerical" and _series(r) and key not in seen:
+            seen.add(key)
+            numerical.append(r)
     model = [r for r in rows if r.get("error_kind") == "model choice"]
     refs = study.get("references", {})
+    converged = next((r for r in study["rows"] if r.get("supported") and r["setting"] == refs.get("numerical")), None)
     fig = Figure(figsize=(11, 8.5))
     FigureCanvasAgg(fig)
     axes = fig.subplots(2, 2).ravel()
@@ -96,9 +103,11 @@ def plot_study(study: dict, out_png) -> Path:
             for r, x, y in zip(mine, xs, ys):
                 ax.annotate(_point_label(r), (x, y), textcoords="offset points", xytext=(3, 3), fontsize=7,
                             color=f"C{i}")
+        if converged is not None:
+            ax.plot([converged["wall_s"]], [FLOOR_PCT], "k*", ms=10, label="converged reference")
         _axes(ax, f"{NAMES[metric]}: numerical error against {_short(refs.get('numerical'))}")
         ax.set_ylabel(f"error of {NAMES[metric]} [%] (0 drawn at {FLOOR_PCT:g}%)")
-        if series:
+        if series or converged is not None:
             ax.legend(fontsize=8)
     ax = axes[3]
     for i, r in enumerate(sorted(model, key=lambda r: r["wall_s"])):

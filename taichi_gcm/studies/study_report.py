@@ -166,6 +166,16 @@ def _line(r: dict, errors: dict | None) -> str:
             + " | ".join(_pct((errors or {}).get(m)) for m in METRICS) + " |")
 
 
+def _distinct(rows: list) -> list:
+    """Rows of distinct settings (the fixed base rate is also the rate control's and the damping's)."""
+    seen, out = set(), []
+    for r in rows:
+        if _key(r["setting"]) not in seen:
+            seen.add(_key(r["setting"]))
+            out.append(r)
+    return out
+
+
 def format_markdown(study: dict) -> str:
     rows, refs = study["rows"], study.get("references", {})
     numerical = [r for r in rows if r.get("error_kind") == NUMERICAL]
@@ -175,7 +185,7 @@ def format_markdown(study: dict) -> str:
         ref = refs.get("numerical")
         lines += ["## Numerical error (rate, rate control, damping)", "",
                   f"Against the converged reference of the base model: {label(ref) if ref else 'none studied'}.", "",
-                  HEAD] + [_line(r, r["error_vs_own_reference"]) for r in numerical]
+                  HEAD] + [_line(r, r["error_vs_own_reference"]) for r in _distinct(numerical)]
         for title, rec in (("Fastest fixed rate", study.get("recommended_rate")),
                            ("Fastest numerical setting", study.get("recommended"))):
             lines += ["", f"{title} with E and q_u within 2% of the converged reference: "
