@@ -24,9 +24,9 @@ membrane.csv (tests with a membrane and a confinement > 0), one row per loading 
     holds (the ring's panel force over its contacted area, ``labtests.scene.contacted_area``)
     over the target confinement (1 = held)
 energy.csv (runs with --energy), one row per record: step, axial_strain, the terms of the energy
-    budget in J (ENERGY_TERMS: W = strain_intact + strain_cracked + strain_contacts + strain_walls
-    - strain_initial + kinetic + damping + friction_points + friction_contacts + released) and the
-    residual (W - sum) / W
+    budget in J (ENERGY_TERMS: W = boundary_work + panel_edge_work + wall_host_work + mass_scaling
+    = strain_intact + strain_cracked + strain_contacts + strain_walls - strain_initial + kinetic
+    + damping + friction_points + friction_contacts + released) and the residual (W - sum) / W
 cracks.csv, one row per broken local point (sorted by step, bond, point):
     bond, point, mode (one of CRACK_MODES), step, x, y, z (the point [m]), nx, ny, nz (the bond's
     unit normal), rb (the bond radius [m])
@@ -40,8 +40,9 @@ HISTORY_COLUMNS = HISTORY_BASE_COLUMNS + ("axial_stress_corrected_MPa", "gauge_a
 MEMBRANE_FILE = "membrane.csv"
 ENERGY_FILE = "energy.csv"
 # the energy budget's terms [J] (engine/energy.py, docs/engine.md "Energy budget")
-ENERGY_TERMS = ("boundary_work", "strain_intact", "strain_cracked", "strain_contacts", "strain_walls",
-                "strain_initial", "kinetic", "damping", "friction_points", "friction_contacts", "released")
+ENERGY_TERMS = ("boundary_work", "panel_edge_work", "wall_host_work", "mass_scaling", "strain_intact",
+                "strain_cracked", "strain_contacts", "strain_walls", "strain_initial", "kinetic", "damping",
+                "friction_points", "friction_contacts", "released")
 ENERGY_COLUMNS = ("step", "axial_strain") + tuple(f"{t}_J" for t in ENERGY_TERMS) + ("residual",)
 CRACK_COLUMNS = ("bond", "point", "mode", "step", "x", "y", "z", "nx", "ny", "nz", "rb")
 CRACK_MODES = ("tension", "shear")

@@ -98,6 +98,23 @@ def test_wall_overlap_and_contact():
 
 
 @ti.kernel
+def _edge(inp: nd2, out: nd2):
+    for i in range(inp.shape[0]):
+        out[i, 0] = laws.panel_edge_work(inp[i, 0], inp[i, 1], inp[i, 2], inp[i, 3], inp[i, 4])
+
+
+def test_panel_edge_work_is_the_jump_beyond_the_trapezoid():
+    """(ov0, ov1, plane0, plane1, k_w): a sphere entering a panel's footprint at plane
+    overlaps 2 then 3 gets k_w 2 3 / 2 (its energy after the step, k 3^2 / 2, less the
+    trapezoid work k 3 (3 - 2) / 2), leaving it gives back k 2 3 / 2; a contact that stays on
+    (ov = plane), stays cut, or starts from a plane overlap of 0 or less, nothing."""
+    k = 4.0
+    o = call(_edge, [[0, 3, 2, 3, k], [2, 0, 2, 3, k], [2, 3, 2, 3, k], [0, 0, 2, 3, k], [0, 3, -1, 3, k],
+                     [0, 0, -1, -2, k]], 1)[:, 0]
+    assert o.tolist() == [0.5 * k * 6, -0.5 * k * 6, 0.0, 0.0, 0.0, 0.0]
+
+
+@ti.kernel
 def _motion(inp: nd2, out: nd2):
     for i in range(inp.shape[0]):
         v = laws.damped_increment(v3(inp, i, 0), v3(inp, i, 3), inp[i, 6], inp[i, 7], inp[i, 8])

@@ -22,7 +22,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def test_column_constants_are_the_kernels_layout():
     assert (S.BC_KN, S.BC_KTH_B, S.BC_GAP, S.BC_WC1, S.BC_FNC, S.N_BOND_CONST) == (0, 9, 10, 11, 13, 14)
     assert (S.PT_U, S.PT_FT, S.PT_D, S.PT_WP, S.N_POINT_F) == (0, 2, 3, 4, 5)
-    assert (S.P_X, S.P_XREF, S.P_FEXT, S.P_E, S.P_E0, S.N_PARTICLE) == (0, 5, 6, 7, 8, 9)
+    assert (S.P_X, S.P_XREF, S.P_FEXT, S.P_E, S.P_E0, S.P_EW, S.N_PARTICLE) == (0, 5, 6, 7, 8, 9, 10)
     assert (S.WL_PARTIAL, S.WL_WORK, S.N_WALL_LOAD, 2 * S.WALL_CHUNKS) == (4, 132, 133, 128)
     assert (S.B_E, S.N_BOND_VEC, S.CV_E, S.N_CONTACT_VEC) == (5, 6, 6, 7)
     assert (S.FL_CONTACT_OVERFLOW, S.N_FLAGS, S.LOG_COLS, S.N_WALL_CONST) == (11, 12, 10, 4)

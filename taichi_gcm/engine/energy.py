@@ -1,10 +1,16 @@
 """The energy budget of a run: boundary work against what the specimen stores and dissipates.
 
-    W = dE_strain + K + D_damping + D_friction + E_released
+    W + W_edge + W_host = dE_strain + K + D_damping + D_friction + E_released
 
 * ``W``: the work of the walls on the particles (wall_load WL_WORK, accumulated in the step:
   each step's reaction times the wall's mid-step travel) and of what drives the
   prescribed-velocity particles (the force they resist times their travel, P_E0);
+* ``W_edge``: the energy bounded panels give particles (or take from them) in the steps
+  where a panel's footprint or one-sided rule switches a contact that overlaps its plane
+  (``laws.panel_edge_work``, particle row P_EW[0], counted by the step kernel);
+* ``W_host``: the work of the host's changes of the walls between steps (a following
+  membrane's panels re-centred and resized, Solver.set_wall_geometry): the change of the
+  wall-contact energy across each, ``add_host_work`` (P_EW[1]);
 * ``E_strain``: the elastic energy now stored in intact points, cracked points in
   compression, unbonded contacts and wall contacts (this module's kernel, from the laws:
   ``spring_energy`` of each spring's force), minus what was stored at step 0 (particle row
@@ -22,21 +28,29 @@ the stored energies are evaluated here, at a record, never in the step loop. App
 (``external``) do work this budget does not count: ``budget`` refuses scenes with them.
 """
 
+import dataclasses
+
 import numpy as np
 import taichi as ti
 
 from taichi_gcm.engine import schema as S
 from taichi_gcm.engine.fields import STORAGES, f64, nd_f, nd_f2, nd_i, nd_i2, nd_v3_2, vec2
+from taichi_gcm.engine.kernels import last_step_edge_work
 from taichi_gcm.engine.laws import spring_energy, unbonded_stiffness, wall_contact, wall_overlap
 
 # columns of the per-particle output of the stored-energy kernel: elastic energy [J] of
 # intact points, cracked points, unbonded contacts, wall contacts; compressive point force
 # [N] of all points, and of cracked points whose particle surfaces are apart there (U below
-# the pair's initial gap: the force the "bond" reading carries across empty space)
-E_INTACT, E_CRACKED, E_CONTACTS, E_WALLS, FN_ALL, FN_GAP = range(6)
-N_STORED = 6
-TERMS = ("boundary_work", "strain_intact", "strain_cracked", "strain_contacts", "strain_walls",
-         "strain_initial", "kinetic", "damping", "friction_points", "friction_contacts", "released")
+# the pair's initial gap: the force the "bond" reading carries across empty space); with
+# Features.energy, the panel-edge work of the last step [J] (kernels.last_step_edge_work: the
+# step kernel adds it to P_EW at the start of the next step, after the record) and the wall
+# contacts' forces now times half the last step's approach [J] (the part of the last step
+# the budget pairs with them: add_host_work)
+E_INTACT, E_CRACKED, E_CONTACTS, E_WALLS, FN_ALL, FN_GAP, W_EDGE, W_HALF = range(8)
+N_STORED = 8
+TERMS = ("boundary_work", "panel_edge_work", "wall_host_work", "mass_scaling", "strain_intact", "strain_cracked",
+         "strain_contacts", "strain_walls", "strain_initial", "kinetic", "damping", "friction_points",
+         "friction_contacts", "released")
 
 
 @ti.func
@@ -76,11 +90,11 @@ def make_stored(hot):
         """Per particle: the elastic energy [J] of its bonds where it is A (intact and softening
         points; cracked and slit points), of its unbonded contacts where it is i, and of its wall contacts;
         the compressive force of its bonds' points (all; cracked ones with ``U < gaps[e]``,
-        the bond's initial surface gap)."""
+        the bond's initial surface gap); the panel-edge work of its last step (energy only)."""
         n_particles = particle.shape[0]
         n_walls = wall.shape[0]
         for i in range(n_particles):
-            intact, cracked, contacts, walls, fn_all, fn_gap = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+            intact, cracked, contacts, walls, fn_all, fn_gap, edge, half = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
             if ti.static(features.bonds):
                 for k in range(csr[i], csr[i + 1]):
                     code = csr[n_particles + 1 + k]
@@ -125,12 +139,20 @@ def make_stored(hot):
                     if ov > 0.0:
                         fn, kw = wall_contact(ov, wall_const[w, S.WC_KMOD], r)
                         walls += spring_energy(fn, 0.0, kw, 0.0)
+                        if ti.static(features.energy):
+                            approach = (wall[w, S.W_V] - particle[i, S.P_V]).dot(wall_geom[w, S.WG_N]) * dt
+                            half += 0.5 * fn * approach
+                    if ti.static(features.energy):
+                        edge += last_step_edge_work(x, particle[i, S.P_V], r, ov, w, dt, wall, wall_geom,
+                                                    wall_const)
             out[i, E_INTACT] = intact
             out[i, E_CRACKED] = cracked
             out[i, E_CONTACTS] = contacts
             out[i, E_WALLS] = walls
             out[i, FN_ALL] = fn_all
             out[i, FN_GAP] = fn_gap
+            out[i, W_EDGE] = edge
+            out[i, W_HALF] = half
 
     return stored
 
@@ -138,9 +160,11 @@ def make_stored(hot):
 STORED = {name: make_stored(hot) for name, hot in STORAGES.items()}
 
 
-def stored_energy(solver) -> np.ndarray:
-    """(N, N_STORED) per particle now: elastic energies [J] (E_INTACT ... E_WALLS) and
-    compressive point forces [N] (FN_ALL, FN_GAP)."""
+def stored_energy(solver, features=None) -> np.ndarray:
+    """(N, N_STORED) per particle now: elastic energies [J] (E_INTACT ... E_WALLS),
+    compressive point forces [N] (FN_ALL, FN_GAP) and the panel-edge work of the last step
+    [J] (W_EDGE, with ``Features.energy``); ``features``: what to compile in (default the
+    solver's)."""
     m, st = solver.model, solver.state
     mn, sn = solver._storage()
     out = ti.ndarray(f64, shape=(m.n_particles, N_STORED))
@@ -148,10 +172,37 @@ def stored_energy(solver) -> np.ndarray:
     if m.n_bonds:
         gaps.from_numpy(np.ascontiguousarray(m.host["bond_const"][:, S.BC_GAP]))
     STORED[solver.storage](mn["bond_const"], mn["layout"], mn["particle_const"], mn["csr"], mn["wall_geom"],
-                           mn["wall_const"], mn["contact_const"], m.dt, solver.features, sn["particle"],
+                           mn["wall_const"], mn["contact_const"], m.dt, features or solver.features, sn["particle"],
                            sn["point_f"], sn["point_int"], sn["wall"], sn["contact_pair"], sn["contact_vec"],
                            sn["contact_csr"], sn["wall_lists"], gaps, out)
     return out.to_numpy()
+
+
+def wall_terms(solver) -> np.ndarray:
+    """(N, 3) per particle now, of its wall contacts: elastic energy, the panel-edge work of
+    the last step and their forces times half the last step's approach [J] (E_WALLS, W_EDGE,
+    W_HALF of ``stored_energy``, with the kernel compiled for the walls alone)."""
+    walls_only = dataclasses.replace(solver.features, bonds=False, contacts=False)
+    return stored_energy(solver, walls_only)[:, [E_WALLS, W_EDGE, W_HALF]]
+
+
+def add_host_work(solver, before: np.ndarray) -> None:
+    """Count a change the host made to the walls between steps (Solver.set_wall_geometry:
+    panels moved within their planes, resized) as work done on the particles; ``before``:
+    ``wall_terms`` before the change.
+
+    The change is instantaneous, at the end of a step: its work is the change of the
+    wall-contact energy across it, less the change of the forces times half the step's
+    approach (the step kernel pairs the force after the change with the half of that step
+    it did not see), to particle row P_EW[1]. The step kernel then counts that step's
+    panel-edge work in the walls as they are now; the change moves it to the walls as they
+    were, where the particles met them (P_EW[0])."""
+    after = wall_terms(solver)
+    energy, edge, half = (after - before).T
+    data = solver.state.nd["particle"].to_numpy()
+    data[:, S.P_EW, 0] -= edge
+    data[:, S.P_EW, 1] += energy - half
+    solver.state.nd["particle"].from_numpy(data)
 
 
 def compression_across_gaps(solver, stored=None) -> dict:
@@ -178,14 +229,15 @@ def start(solver) -> None:
     """Store the energy of a fresh state (step 0) in particle row P_E0."""
     if solver.state.step != 0:
         return
-    e0 = stored_energy(solver).sum(axis=1)
+    e0 = stored_energy(solver)[:, :FN_ALL].sum(axis=1)
     data = solver.state.nd["particle"].to_numpy()
     data[:, S.P_E0, 0] = e0
     solver.state.nd["particle"].from_numpy(data)
 
 
 def budget(solver, stored=None) -> dict:
-    """The energy budget now [J] (TERMS) and ``residual = (W - sum) / W`` (NaN while W = 0);
+    """The energy budget now [J] (TERMS) and ``residual = (W + W_edge + W_host - sum) /
+    (W + W_edge + W_host)`` (NaN while that is 0);
     ``stored``: ``stored_energy(solver)`` if the caller has it already."""
     check_energy(solver.model)
     m, st = solver.model, solver.state
@@ -203,8 +255,14 @@ def budget(solver, stored=None) -> dict:
     half -= 0.5 * dt * float(np.sum(part[driven, S.P_F] * part[driven, S.P_V]) +
                              np.sum(part[driven, S.P_M] * part[driven, S.P_W]))
     work = (float(load[:, S.WL_WORK].sum()) if m.n_walls else 0.0) + float(part[:, S.P_E0, 1].sum()) + half
-    e = (stored_energy(solver) if stored is None else stored)[:, :FN_ALL].sum(axis=0)
-    out = dict(boundary_work=work, strain_intact=float(e[E_INTACT]), strain_cracked=float(e[E_CRACKED]),
+    stored = stored_energy(solver) if stored is None else stored
+    e = stored[:, :FN_ALL].sum(axis=0)
+    # the step kernel counts a step's panel-edge work at the start of the next one: add the last step's
+    edge = float(part[:, S.P_EW, 0].sum() + stored[:, W_EDGE].sum())
+    host = float(part[:, S.P_EW, 1].sum())
+    rescaled = float(part[:, S.P_EW, 2].sum())
+    out = dict(boundary_work=work, panel_edge_work=edge, wall_host_work=host, mass_scaling=rescaled,
+               strain_intact=float(e[E_INTACT]), strain_cracked=float(e[E_CRACKED]),
                strain_contacts=float(e[E_CONTACTS]), strain_walls=float(e[E_WALLS]),
                strain_initial=float(part[:, S.P_E0, 0].sum()), kinetic=float(part[:, S.P_E, 1].sum()),
                damping=float(part[:, S.P_E, 0].sum()), friction_points=float(bond[:, 1].sum()),
@@ -212,5 +270,6 @@ def budget(solver, stored=None) -> dict:
     accounted = (out["strain_intact"] + out["strain_cracked"] + out["strain_contacts"] + out["strain_walls"]
                  - out["strain_initial"] + out["kinetic"] + out["damping"] + out["friction_points"]
                  + out["friction_contacts"] + out["released"])
-    out["residual"] = (work - accounted) / work if work != 0.0 else float("nan")
+    total = work + edge + host + rescaled
+    out["residual"] = (total - accounted) / total if total != 0.0 else float("nan")
     return out

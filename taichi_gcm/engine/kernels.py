@@ -34,7 +34,8 @@ import taichi as ti
 from taichi_gcm.engine.schema import *  # noqa: F401,F403  (column constants, declared in schema.py)
 from taichi_gcm.engine.contacts import contact_phase
 from taichi_gcm.engine.fields import STORAGES, f64, nd_f, nd_f2, nd_i, nd_i2, nd_v3_2, vec2, vec3, vec6
-from taichi_gcm.engine.laws import damped_increment, damping_work, rotate_frame, scaled_mass, servo_speed, wall_contact, wall_overlap
+from taichi_gcm.engine.laws import (damped_increment, damping_work, panel_edge_work, rotate_frame, scaled_mass,
+                                    servo_speed, wall_contact, wall_overlap)
 
 # layouts with more points than this run a loop instead of unrolled code (compile time)
 UNROLL_POINTS = 8
@@ -228,6 +229,27 @@ def wall_sum(w, k0, k1, particle: ti.template(), particle_const: ti.template(), 
 
 
 @ti.func
+def last_step_edge_work(x: vec3, v: vec3, r: f64, ov: f64, w, dt: f64, wall: ti.template(),
+                        wall_geom: ti.template(), wall_const: ti.template()) -> f64:
+    """``laws.panel_edge_work`` of the last step for the sphere now at ``x`` (overlap ``ov``
+    with wall w): where it and the wall were before the step, each position less its last
+    travel (``v dt``, the wall's ``W_V dt``), in the wall's geometry now (what the host
+    changed between steps is its own term, Solver.set_wall_geometry). Unbounded walls: 0."""
+    h1, h2 = wall_const[w, WC_HALF1], wall_const[w, WC_HALF2]
+    work = 0.0
+    if h1 > 0.0 or h2 > 0.0:
+        wx, wn = wall[w, W_X], wall_geom[w, WG_N]
+        x0, wx0 = x - v * dt, wx - wall[w, W_V] * dt
+        plane1 = r - (x - wx).dot(wn)
+        plane0 = r - (x0 - wx0).dot(wn)
+        if plane0 > 0.0 or plane1 > 0.0:
+            ov0 = wall_overlap(x0, r, wx0, wn, wall_geom[w, WG_E1], wall_geom[w, WG_E2], h1, h2)
+            _, kw = wall_contact(0.0, wall_const[w, WC_KMOD], r)
+            work = panel_edge_work(ov0, ov, plane0, plane1, kw)
+    return work
+
+
+@ti.func
 def wall_reactions(particle: ti.template(), particle_const: ti.template(), wall: ti.template(),
                    wall_geom: ti.template(), wall_const: ti.template(), wall_lists: ti.template(),
                    features: ti.template(), wall_load: ti.template()):
@@ -329,6 +351,7 @@ def integrate_phase(csr: ti.template(), bond_vec: ti.template(), contact_csr: ti
         f, m, kt, kth, slipped = gather(i, csr, bond_vec, contact_csr, contact_vec, particle_const, features)
         x = particle[i, P_X]
         r = particle_const[i, PC_R]
+        edge = 0.0                                        # panel_edge_work of the last step (energy)
         if ti.static(features.walls):
             n_cand = (wall_lists.shape[0] - n_walls - n_particles - 2) // 2
             base = n_walls + 1 + n_cand
@@ -340,6 +363,11 @@ def integrate_phase(csr: ti.template(), bond_vec: ti.template(), contact_csr: ti
                     fn, kw = wall_contact(ov, wall_const[w, WC_KMOD], r)
                     f += fn * wall_geom[w, WG_N]
                     kt += 2.0 * kw
+                if ti.static(features.energy):
+                    edge += last_step_edge_work(x, particle[i, P_V], r, ov, w, dt, wall, wall_geom, wall_const)
+        f_last, m_last = vec3(0.0, 0.0, 0.0), vec3(0.0, 0.0, 0.0)   # the last step's (energy, scaled masses)
+        if ti.static(features.energy and features.quasi_static):
+            f_last, m_last = particle[i, P_F], particle[i, P_M]
         particle[i, P_F] = f
         particle[i, P_M] = m
         if ti.static(features.external):
@@ -347,7 +375,7 @@ def integrate_phase(csr: ti.template(), bond_vec: ti.template(), contact_csr: ti
         v = particle[i, P_V]
         om = particle[i, P_W]
         unresisted = 0
-        damped, kinetic, driven = 0.0, 0.0, 0.0           # energy terms (features.energy)
+        damped, kinetic, driven, rescaled = 0.0, 0.0, 0.0, 0.0     # energy terms (features.energy)
         if particle_kind[i] == 0:
             mass, inertia = particle_const[i, PC_MASS], particle_const[i, PC_INERTIA]
             if ti.static(features.quasi_static):
@@ -369,6 +397,12 @@ def integrate_phase(csr: ti.template(), bond_vec: ti.template(), contact_csr: ti
                 # at the end of the step (where the record reads the stored energies): the
                 # half-step velocity advanced by this step's force over half a step
                 kinetic = 0.5 * (mass * v.norm_sqr() + inertia * om.norm_sqr() + (f.dot(v) + m.dot(om)) * dt)
+                if ti.static(features.quasi_static):
+                    # scaled masses follow the contacts' stiffness: this step's masses give the
+                    # velocity the last step left a kinetic energy no force paid for,
+                    # (m_n - m_n-1) v^2 / 2 (the last step's, from P_E[1] less its end term)
+                    last = particle[i, P_E][1] - 0.5 * (f_last.dot(v_old) + m_last.dot(om_old)) * dt
+                    rescaled = 0.5 * (mass * v_old.norm_sqr() + inertia * om_old.norm_sqr()) - last
         elif ti.static(features.energy):
             # a prescribed particle: what drives it does the work of the force it resists
             driven = -(f.dot(v) + m.dot(om)) * dt
@@ -377,6 +411,8 @@ def integrate_phase(csr: ti.template(), bond_vec: ti.template(), contact_csr: ti
             particle[i, P_E] = vec3(prev[0] + damped, kinetic, prev[2] + slipped)
             if driven != 0.0:
                 particle[i, P_E0] += vec3(0.0, driven, 0.0)
+            if edge != 0.0 or rescaled != 0.0:
+                particle[i, P_EW] += vec3(edge, 0.0, rescaled)
         x_new = x + v * dt
         bad = 0
         for c in ti.static(range(3)):

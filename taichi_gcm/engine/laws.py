@@ -14,7 +14,8 @@ signs and units as SPEC §1: compression positive, SI.
 * unbonded contact: ``unbonded_stiffness`` (eq. 19 with ``d0 = R_A + R_B``; genesis'
   NumPy twin is packing.contact_stiffness, which says why) and ``unbonded_force`` (no
   tension, Coulomb);
-* wall: ``wall_overlap``, ``wall_contact`` (``k_w = factor E_c pi R``, SPEC §5);
+* wall: ``wall_overlap``, ``wall_contact`` (``k_w = factor E_c pi R``, SPEC §5), and the energy
+  a bounded panel gives where its footprint switches a contact (``panel_edge_work``);
 * motion: ``damped_increment`` (eqs. 1-3), ``scaled_mass`` (eq. 17-18 with the (1 + alpha)
   of docs/engine.md), ``servo_speed`` (the membrane and isotropic servo);
 * frame kinematics shared by bonds and contacts: ``rotate_frame``, ``rotate_vector``.
@@ -454,6 +455,24 @@ def wall_contact(overlap: f64, kmod: f64, r: f64):
     ``k_w = kmod pi R`` with ``kmod = factor E_c`` (SPEC §5), ``F = k_w overlap``."""
     kw = kmod * PI * r
     return kw * overlap, kw
+
+
+@ti.func
+def panel_edge_work(ov0: f64, ov1: f64, plane0: f64, plane1: f64, kw: f64) -> f64:
+    """Energy [J] a bounded panel gives a sphere in a step where its footprint (or its
+    one-sided rule) switches their contact on or off while the sphere overlaps its plane:
+    ``ov0, ov1`` the contact's overlaps (``wall_overlap``) before and after the step,
+    ``plane0, plane1`` the overlaps with the unbounded plane (``r - (x - x_w) . n``).
+
+    The budget pairs each step's force with the travel (a trapezoid over each step), which
+    is exact for ``k_w ov^2 / 2`` where the contact stays on or off; across a switch the
+    stored energy jumps. With ``c = max(plane, 0) - ov``, the overlap the rule cuts away,
+    the change of the stored energy beyond the step's trapezoid work is ``k_w (ov0 + ov1) (c0 - c1) / 2``: a sphere
+    that enters the footprint gets ``k_w plane0 ov1 / 2``, one that leaves it gives
+    ``k_w ov0 plane1 / 2``; 0 where the rule cuts nothing (``c0 = c1 = 0``) or everything."""
+    c0 = ti.max(plane0, 0.0) - ov0
+    c1 = ti.max(plane1, 0.0) - ov1
+    return 0.5 * kw * (ov0 + ov1) * (c0 - c1)
 
 
 # ---------------------------------------------------------------------- motion

@@ -110,7 +110,11 @@ ARRAYS = (
         C("E", "J", "energy: (damping work so far, kinetic energy now, friction work of its unbonded "
           "contacts so far)", feature="energy"),
         C("E0", "J", "(energy stored at step 0 in its bonds (A side), contacts (i side) and walls, work "
-          "done so far by what prescribes its motion, 0)", feature="energy")), "per-particle motion", hot=True),
+          "done so far by what prescribes its motion, 0)", feature="energy"),
+        C("EW", "J", "(work done on it so far by bounded panels whose footprint switched a contact on or "
+          "off, by the host's changes of the walls (Solver.set_wall_geometry); kinetic energy its scaled "
+          "masses' changes gave it so far)", feature="energy")),
+          "per-particle motion", hot=True),
     Array("bond_vec", "state", "bond", ("M", "COLS"), "f64", 3, "B", (
         C("N", "-", "normal of the last step"), C("S", "-", "in-plane axis s (t = n x s)"),
         C("F", "N", "force on B"), C("MA", "N m", "moment on A about its centre"),

@@ -237,9 +237,16 @@ class Solver:
         built for (its extent then plus ``WALL_GROWTH`` skins) or a wall is now more than
         half the skin from where it was at the last rebuild (W_XREF, the step kernel's
         own rule); a panel that shrinks keeps its list (a superset). Returns whether the
-        lists were rebuilt."""
+        lists were rebuilt.
+
+        With ``Features.energy`` the change is work done on the particles, the change of
+        their wall-contact energy across it (energy.add_host_work: two passes of the
+        stored-energy kernel compiled for the walls alone)."""
         walls = np.atleast_1d(np.asarray(walls, np.int64))
         m, st = self.model, self.state
+        if self.features.energy:
+            from taichi_gcm.engine.energy import add_host_work, wall_terms
+            before = wall_terms(self)
         if self._wall_reach is None:                    # lists built for the Model's extents
             self._wall_reach = self.wall_extents()
         self._wall_followed[walls] = True
@@ -258,10 +265,12 @@ class Solver:
         ext, reach = host[walls][:, _EXTENT], self._wall_reach[walls]
         grew = np.any((reach > 0) & ((ext <= 0) | (ext > reach)))
         moved = np.linalg.norm(data[walls, S.W_X] - data[walls, S.W_XREF], axis=1).max(initial=0.0)
-        if grew or moved > 0.5 * m.info["skin"]:
+        rebuilt = bool(grew or moved > 0.5 * m.info["skin"])
+        if rebuilt:
             self.rebuild_contacts()
-            return True
-        return False
+        if self.features.energy:
+            add_host_work(self, before)
+        return rebuilt
 
     def wall_geometry(self) -> dict:
         """What ``set_wall_geometry`` changed, to store with the State in a checkpoint

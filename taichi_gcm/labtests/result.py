@@ -67,10 +67,11 @@ ENERGY_FROM = 0.01     # residuals are reported once the boundary work is 1% of 
 
 def energy_summary(energy_log) -> dict:
     """The energy budget at the end of the run [J] and its residual (W - sum) / W: at the end
-    and the largest over the records once W is ENERGY_FROM of its final value (before, W is
-    a few steps' worth and its ratio meaningless)."""
+    and the largest over the records once W (the boundary work with the panels' edge and host
+    work and the mass scaling's) is ENERGY_FROM of its final value (before, W is a few steps'
+    worth and its ratio meaningless)."""
     cols = energy_log.columns()
-    work = cols["boundary_work_J"]
+    work = cols["boundary_work_J"] + cols["panel_edge_work_J"] + cols["wall_host_work_J"] + cols["mass_scaling_J"]
     late = np.abs(work) >= ENERGY_FROM * abs(work[-1]) if work[-1] != 0 else np.zeros(len(work), bool)
     residual = cols["residual"]
     return dict(terms_J={k[:-2]: float(v[-1]) for k, v in cols.items() if k.endswith("_J")},
