@@ -89,6 +89,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--rate-control", default="fixed", choices=("fixed", "adaptive"),
                      help="fixed: the platen at --rate throughout (default); adaptive: up to 8x --rate while the "
                      "specimen is quiet and balanced, --rate from its first crack on (docs/performance.md)")
+    run.add_argument("--iso-settle", type=float, default=0.02,
+                     help="triaxial isotropic stage: it ends once the platens and panels creep slower than this "
+                     "fraction of the loading's axial strain rate (default 0.02; inf: on the force tolerance alone)")
     run.add_argument("--energy", action="store_true",
                      help="keep the energy budget (boundary work, strain, kinetic, damping, friction, released): "
                      "energy.csv, result.json energy, the residual in history.csv (costs ~5-10%% per step)")
@@ -234,7 +237,7 @@ def _run(args) -> int:
                          alpha=args.alpha, stop_fraction=args.stop_fraction, max_strain=args.max_strain,
                          max_steps=args.max_steps, record_every=args.record_every,
                          allow_fast_rate=args.allow_fast_rate, membrane=args.membrane,
-                         rate_control=args.rate_control, energy=args.energy)
+                         rate_control=args.rate_control, energy=args.energy, iso_settle=args.iso_settle)
     out = _out_dir(args.out) if args.out is not None else default_run_dir(args.test, args.params)
     # one implementation with taichi_gcm.run_test: every input checked before Taichi or genesis
     result = run_in_dir(request, out, arch=args.arch, threads=args.threads, progress=not args.no_progress,

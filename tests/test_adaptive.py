@@ -36,3 +36,57 @@ def test_no_load_yet_is_not_unbalanced():
 def test_impossible_settings_are_refused(bad):
     with pytest.raises(InputError, match="adaptive rate"):
         AdaptiveRate(**bad).validate()
+
+
+# -- the isotropic stage waits for the creep to stop (driver._iso_creep) -------------------
+class _Stub:
+    """The parts of a triaxial Driver that ``_iso_creep`` reads: two platens (walls 0, 1), and
+    four panels (walls 2-5) facing the axis, moved by the test."""
+
+    def __init__(self, rate, height, radius, record_every):
+        import numpy as np
+        from types import SimpleNamespace
+        from taichi_gcm.labtests.driver import Driver
+        self.np = np
+        n = np.array([[-1.0, 0, 0], [1.0, 0, 0], [0, -1.0, 0], [0, 1.0, 0]])     # inward normals
+        self.walls = np.zeros((6, 3))
+        self.walls[1, 2] = height
+        self.walls[2:] = -n * radius
+        self.d = object.__new__(Driver)
+        self.d.sc = SimpleNamespace(membrane=np.arange(2, 6), top=1, bottom=0, height0=height,
+                                    model=SimpleNamespace(host={"wall_n": np.vstack([np.zeros((2, 3)), n])}))
+        self.d.sv = SimpleNamespace(state=SimpleNamespace(wall_positions=lambda: self.walls.copy()))
+        self.d.ld = SimpleNamespace(record_every=record_every)
+        self.d.rate, self.d.radius, self.d.iso_track = rate, radius, None
+        self.n = n
+
+    def record(self, inward_step, gap_step):
+        """Panels move inwards and the top platen down by these [m] since the last record."""
+        self.walls[2:] += self.n * inward_step
+        self.walls[1, 2] -= gap_step
+        return self.d._iso_creep()
+
+
+def test_iso_creep_is_the_strain_rate_over_the_loading_rate():
+    rate, height, radius, every = 2.5e-9, 0.02, 0.005, 100
+    s = _Stub(rate, height, radius, every)
+    loading = rate / height                                   # axial strain per step of the loading
+    # panels creeping inwards at 30% of the loading's strain rate (the `small` 10 MPa defect)
+    lateral = 0.3 * loading * radius * every
+    first = [s.record(lateral, 0.0) for _ in range(5)]
+    assert all(c == float("inf") for c in first)              # the window is not full yet
+    assert s.record(lateral, 0.0) == pytest.approx(0.3, rel=1e-9)
+    # the platen creeping at 5% and the panels at rest: the larger of the two, the axial one
+    for _ in range(5):
+        s.record(0.0, 0.05 * loading * height * every)
+    assert s.record(0.0, 0.05 * loading * height * every) == pytest.approx(0.05, rel=1e-9)
+    # at rest: settled below the default tolerance
+    for _ in range(6):
+        c = s.record(0.0, 0.0)
+    assert c == 0.0
+
+
+def test_iso_settle_must_be_positive():
+    from taichi_gcm.labtests.loading import LoadSettings
+    with pytest.raises(InputError, match="iso_settle"):
+        LoadSettings(confinement=1e7, iso_settle=0.0).validate("triaxial")

@@ -9,7 +9,8 @@ refactoring of the engine must leave every one of them unchanged: the SHA-256 of
 assembly genesis makes, of history.csv and cracks.csv, the key result numbers at full
 ``repr`` and the state arrays of a checkpoint. Runs: a cracking uniaxial test (gcm5),
 the same with the one-point layout, a cracking Brazilian test, a triaxial test with the
-servo-driven membrane (10 MPa, ``--membrane fixed``: the membrane of those runs), and a
+servo-driven membrane (10 MPa, ``--membrane fixed --iso-settle inf``: the membrane and the
+isotropic stage of those runs), and a
 checkpoint/resume round trip (which must give the uniaxial run's digest). history.csv is
 digested over its first ten columns (``runformat.HISTORY_BASE_COLUMNS``, those it had then):
 later columns are appended to every row and leave those bytes as they were.
@@ -32,7 +33,7 @@ RUNS = {
     "pcm": ["uniaxial", "--assembly", "tiny", "--layout", "pcm", "--rate", "2e-8", "--max-steps", "3000"],
     "brazilian": ["brazilian", "--assembly", "tiny-disc", "--rate", "5e-8", "--max-steps", "2500"],
     "triaxial": ["triaxial", "--assembly", "tiny", "--confinement", "10", "--rate", "4e-8", "--max-steps", "1200",
-                 "--membrane", "fixed"],
+                 "--membrane", "fixed", "--iso-settle", "inf"],
 }
 RESULT_KEYS = ("steps", "peak_MPa", "strain_at_peak", "E_GPa", "nu", "E_secant_GPa", "deviator_peak_MPa",
                "sigma_t_MPa", "peak_load_N", "cracks_tension", "cracks_shear", "neighbour_rebuilds",

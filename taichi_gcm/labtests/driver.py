@@ -45,7 +45,7 @@ class Driver:
 
     SCALARS = ("phase", "reason", "ref_gap", "peak", "iso_steps", "ok_records", "err_groups", "load_steps",
                "rate_multiple", "rate_latched", "last_cracks")
-    ARRAYS = ("ref_x", "ref_panels", "iso_window")
+    ARRAYS = ("ref_x", "ref_panels", "iso_window", "iso_track")
     ISO_WINDOW = 5                                 # records averaged by the isotropic criterion
 
     def __init__(self, scene, solver, load, history, bar, stop, checkpointer=None, t0=None):
@@ -68,6 +68,7 @@ class Driver:
         self.ref_x = scene.model.host["x0"]
         self.ref_panels = None
         self.iso_window = None                   # (ISO_WINDOW, groups) last group stresses / target
+        self.iso_track = None                    # (ISO_WINDOW + 1, 2) last platen gaps, mean panel positions [m]
         self.peak = 0.0
         self.iso_steps = 0
         self.ok_records = 0
@@ -176,10 +177,13 @@ class Driver:
 
     def follow_vmax(self) -> float:
         """Servo travel limit of a following membrane's panels [m per step]: FOLLOW_VMAX_RATES
-        platen rates, and no less than the panels were built with."""
+        times the platen's current speed, and no less than the panels were built with. The
+        current speed, not the fastest adaptive loading may reach: the isotropic stage (at
+        the base rate) is then the fixed-rate test's, bit for bit; with 8x panels there it
+        met its tolerance in a fifth of the steps, less settled, and the lateral strain
+        measured from the panels drifted for the rest of the test (tiny, 10 MPa)."""
         built = float(self.sc.model.host["wall_const"][self.sc.membrane[0], S.WC_VMAX])
-        fastest = self.rate * (self.adaptive.max_multiple if self.adaptive is not None else 1.0)
-        return max(built, FOLLOW_VMAX_RATES * fastest)
+        return max(built, FOLLOW_VMAX_RATES * self.rate * self.rate_multiple)
 
     def follow(self):
         """A following membrane to the current platen gap: panel heights, z-centres and
@@ -293,9 +297,11 @@ class Driver:
             ratio = np.bincount(group, weights=f) / (target * group_area)
             self.iso_window = np.vstack([self.iso_window[1:], ratio])
             self.err_groups = float(np.max(np.abs(np.mean(self.iso_window, axis=0) - 1.0)))
+            creep = self._iso_creep()
             self.ok_records = self.ok_records + 1
-            self.bar.show(f"isotropic {target / 1e6:.1f} MPa: step {st.step}, worst group error {self.err_groups:.2%}")
-            if self.ok_records >= self.ISO_WINDOW and self.err_groups < ld.iso_tolerance:
+            self.bar.show(f"isotropic {target / 1e6:.1f} MPa: step {st.step}, worst group error {self.err_groups:.2%}, "
+                          f"creep {creep:.2f} of the loading rate")
+            if self.ok_records >= self.ISO_WINDOW and self.err_groups < ld.iso_tolerance and creep <= ld.iso_settle:
                 break
             self.follow()
             self.checkpoint()
@@ -308,6 +314,23 @@ class Driver:
         self.ref_x = st.positions()
         self.ref_panels = st.wall_positions()[sc.membrane]
         self.phase = "load-start"
+
+    def _iso_creep(self) -> float:
+        """How fast the specimen still creeps under the confinement: the platen gap's and
+        the membrane panels' mean travel over the last ISO_WINDOW records, as an axial and a
+        lateral strain per step, the larger over the loading's axial strain rate (inf until
+        the window is full). Call once per isotropic record: it keeps the window."""
+        st, sc = self.sv.state, self.sc
+        w = st.wall_positions()
+        inward = float(np.mean(np.einsum("ij,ij->i", w[sc.membrane], sc.model.host["wall_n"][sc.membrane])))
+        now = np.array([[self._gap(), inward]])
+        self.iso_track = now if self.iso_track is None else np.vstack([self.iso_track, now])[-(self.ISO_WINDOW + 1):]
+        if len(self.iso_track) <= self.ISO_WINDOW:
+            return math.inf
+        steps = self.ISO_WINDOW * self.ld.record_every
+        axial = abs(self.iso_track[-1, 0] - self.iso_track[0, 0]) / (steps * sc.height0)
+        lateral = abs(self.iso_track[-1, 1] - self.iso_track[0, 1]) / (steps * self.radius)
+        return max(axial, lateral) / (self.rate / sc.height0)
 
     def load_start(self):
         st, sc = self.sv.state, self.sc

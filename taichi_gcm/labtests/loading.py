@@ -32,6 +32,15 @@ class LoadSettings:
     iso_tolerance : isotropic phase ends when each platen and each ring of membrane panels,
                     averaged over the last ``ISO_WINDOW`` records, is within this fraction
                     of the target
+    iso_settle    : and when the specimen has stopped creeping under the confinement: over
+                    the same records, the platen gap and the membrane panels' mean position
+                    each move, as an axial and a lateral strain per step, by less than this
+                    fraction of the loading's axial strain rate (rate / height). Without it a
+                    membrane met its force tolerance while the specimen still crept inwards:
+                    on `small` at 10 MPa the panels moved inwards by a lateral strain of
+                    1.2e-4 over the first 5,000 loading steps, half the Poisson expansion of
+                    the first 0.2% of axial strain (inf: the force tolerance alone, the
+                    protocol before; tests/test_same_bits.py runs it)
     iso_max_steps : cap of the isotropic phase
     max_rate_multiple : rates above this multiple of the paper's are refused: the error-
                     against-run-time study (docs/study.md) finds x8 within 2% and results that
@@ -55,6 +64,7 @@ class LoadSettings:
     record_every: int = 100
     servo_gain: float = 0.3
     iso_tolerance: float = 0.02
+    iso_settle: float = 0.02
     iso_max_steps: int = 200_000
     max_rate_multiple: float = 20.0
     membrane: str = "follow"
@@ -100,6 +110,8 @@ class LoadSettings:
             raise InputError(f"servo_gain must be in (0, 1), got {self.servo_gain}")
         if self.record_every < 1:
             raise InputError("record_every must be >= 1")
+        if not (self.iso_settle > 0):
+            raise InputError(f"iso_settle must be > 0 (inf: the force tolerance alone), got {self.iso_settle}")
         if self.rate_control not in RATE_CONTROLS:
             raise InputError(f"rate_control must be one of {', '.join(RATE_CONTROLS)}, got {self.rate_control!r}")
         if self.membrane not in MEMBRANES:

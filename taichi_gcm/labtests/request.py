@@ -42,11 +42,12 @@ class RunRequest:
     membrane: str = "follow"               # loading.MEMBRANES: a membrane that follows the specimen, or fixed
     rate_control: str = "fixed"            # loading.RATE_CONTROLS
     energy: bool = False                   # the energy budget (engine/energy.py): energy.csv, result.json
+    iso_settle: float = 0.02               # LoadSettings.iso_settle: the isotropic stage waits for the creep to stop
 
     def load_settings(self) -> LoadSettings:
         return LoadSettings(rate=self.rate, confinement=self.confinement_MPa * 1e6, stop_fraction=self.stop_fraction,
                             max_strain=self.max_strain, max_steps=self.max_steps, record_every=self.record_every,
-                            membrane=self.membrane, rate_control=self.rate_control,
+                            membrane=self.membrane, rate_control=self.rate_control, iso_settle=self.iso_settle,
                             **(dict(max_rate_multiple=1e9) if self.allow_fast_rate else {}))
 
 

@@ -166,6 +166,13 @@ def _run_campaign(settings, out, workers, scheduler, log, overwrite) -> dict:
     return table
 
 
+def _iso_settle(res: dict) -> float:
+    """The isotropic stage's creep tolerance a triaxial result ran with: null (infinite) or
+    absent (a run from before the tolerance existed) is the force tolerance alone, inf."""
+    value = res.get("load_settings", {}).get("iso_settle")
+    return math.inf if value is None else float(value)
+
+
 def finished_result(req: RunRequest, run_dir) -> dict | None:
     """The result.json a previous campaign left in ``run_dir`` if it is a finished run
     of this very request (same test, set, assembly, confinement, layout, rate, damping;
@@ -185,6 +192,7 @@ def finished_result(req: RunRequest, run_dir) -> dict | None:
             and res.get("cracked_contact", "bond") == req.cracked_contact
             and res.get("load_settings", {}).get("membrane", "fixed") == req.membrane
             and res.get("rate_control", "fixed") == req.rate_control
+            and (req.test != "triaxial" or _iso_settle(res) == req.iso_settle)
             and math.isclose(res.get("confinement_MPa", -1.0), req.confinement_MPa, abs_tol=1e-9)
             and math.isclose(res.get("rate_m_per_step", -1.0), rate, rel_tol=1e-9)
             and math.isclose(res.get("alpha", -1.0), req.alpha, rel_tol=1e-12))
