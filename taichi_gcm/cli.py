@@ -345,7 +345,8 @@ def _calibrate_parser(sub) -> None:
                      help="finite-difference step, a fraction of each bound range")
     cal.add_argument("--seed", type=int, default=0)
     cal.add_argument("--no-sensitivity", action="store_true", help="no sensitivity at the best point")
-    cal.add_argument("--verify", default=None, help="run the best set on CYLINDER[,DISC], e.g. coarse")
+    cal.add_argument("--verify", action="append", default=[], help="run the best set on CYLINDER[,DISC], e.g. "
+                     "coarse (repeat for several)")
     cal.add_argument("--verify-confinements", default=None, help="triaxials of --verify, MPa (default the "
                      "calibration's, or 10,40 if it has none)")
     cal.add_argument("--workers", type=_positive(int, "--workers"), default=1)
@@ -373,7 +374,7 @@ def _calibrate(args) -> int:
                             confinements_MPa=confinements, rate=args.rate, brazilian_rate=args.brazilian_rate,
                             stop_fraction=args.stop_fraction, layout=args.layout, cracked_contact=args.cracked_contact,
                             max_runs=args.max_runs, initial=args.initial, step=args.step, seed=args.seed,
-                            sensitivity=not args.no_sensitivity, verify=args.verify, max_steps=args.max_steps,
+                            sensitivity=not args.no_sensitivity, verify=tuple(args.verify), max_steps=args.max_steps,
                             verify_confinements=verify_confinements)
     out = check_out_dir(_out_dir(args.out))
     run_calibration(s, out, workers=args.workers, scheduler=args.scheduler, threads=args.threads,

@@ -91,13 +91,14 @@ def test_a_restart_runs_nothing_new(closed_form):
 
 
 def test_verify_runs_the_best_set_on_another_specimen(tmp_path):
-    s = settings(confinements_MPa=(), targets=FIT[:3], verify="coarse")
+    s = settings(confinements_MPa=(), targets=FIT[:3], verify=("small,tiny-disc", "coarse"))
     model = ClosedForm()
     rec = run_calibration(s, tmp_path, evaluator=model, log=lambda *_: None)
-    v = rec["verify"]
+    small, v = rec["verify"]
+    assert (small["assembly"], small["disc"]) == ("small", "tiny-disc")
     assert (v["assembly"], v["disc"], v["confinements_MPa"]) == ("coarse", "brazilian-coarse", [10.0, 40.0])
     assert v["key"] != rec["best"]["key"] and v["macros"] == rec["best"]["macros"]     # the model ignores the size
-    assert model.points == rec["counts"]["evaluations"] + 1
+    assert model.points == rec["counts"]["evaluations"] + 2
     assert "## Verification on coarse / brazilian-coarse, confinements 10, 40 MPa" in (tmp_path / "calibration.md").read_text()
 
 

@@ -49,8 +49,8 @@ class CalibrationSettings:
     """What a calibration fits and runs. ``bounds``: ((name, lo, hi), ...) in file units over
     the defaults; ``max_runs``: lab-test runs at most (sensitivity included); ``initial``: Latin
     hypercube points evaluated with the base before the local search; ``step``: the finite
-    difference in the normalised space; ``verify``: CYLINDER[,DISC] run with the best set, at
-    ``verify_confinements`` (None: the calibration's, or VERIFY_CONFINEMENTS if it has none)."""
+    difference in the normalised space; ``verify``: specimens CYLINDER[,DISC] each run with the best
+    set, at ``verify_confinements`` (None: the calibration's, or VERIFY_CONFINEMENTS if it has none)."""
 
     base: str = "GCM-S3"
     free: tuple = DEFAULT_FREE
@@ -69,7 +69,7 @@ class CalibrationSettings:
     step: float = 0.05
     seed: int = 0
     sensitivity: bool = True
-    verify: str | None = None
+    verify: tuple = ()
     max_steps: int | None = None      # a step cap per run (smoke tests; None: run to the stop)
     verify_confinements: tuple | None = None
 
@@ -89,14 +89,15 @@ class CalibrationSettings:
                     brazilian_rate=self.brazilian_rate, stop_fraction=self.stop_fraction, layout=self.layout,
                     cracked_contact=self.cracked_contact, max_steps=self.max_steps)
 
-    def verify_runs(self) -> dict | None:
-        """The run settings of --verify (None without)."""
-        if not self.verify:
-            return None
-        cyl, _, disc = str(self.verify).partition(",")
+    def verify_runs(self) -> list[dict]:
+        """The run settings of each --verify specimen pair."""
         conf = self.verify_confinements
         conf = conf if conf is not None else (self.confinements_MPa or VERIFY_CONFINEMENTS)
-        return self.runs(cyl.strip(), disc.strip() or BRAZILIAN.assembly_for(cyl.strip()), conf)
+        out = []
+        for spec in (self.verify,) if isinstance(self.verify, str) else self.verify:
+            cyl, _, disc = str(spec).partition(",")
+            out.append(self.runs(cyl.strip(), disc.strip() or BRAZILIAN.assembly_for(cyl.strip()), conf))
+        return out
 
 
 class BudgetSpent(Exception):
@@ -151,8 +152,7 @@ def check_calibration(s: CalibrationSettings, workers: int = 1, scheduler: str |
                             assembly=s.assembly, disc=s.disc, layout=s.layout, cracked_contact=s.cracked_contact,
                             rate=s.rate, brazilian_rate=s.brazilian_rate)
     check_campaign(camp, workers, scheduler)
-    verify = s.verify_runs()
-    if verify:
+    for verify in s.verify_runs():
         for req in _plan(s, s.base, verify)[1]:
             check_request(req)
     return space
@@ -385,13 +385,14 @@ def _run_calibration(s, space, out, workers, scheduler, threads, log, overwrite,
         points, steps = jacobian_points(best["u"], s.step)
         rows = evals.batch(points, "sensitivity")
         record["sensitivity"] = report.sensitivity(evals, best, rows, steps)
-    vruns = s.verify_runs()
-    if vruns:
+    record["verify"] = []
+    for vruns in s.verify_runs():
         vev = custom or RunEvaluator(s, out, vruns, workers, scheduler, threads, log, overwrite)
         row = Evaluations(out, space, s.targets, vev, vruns, 1, log).batch([best["u"]], "verify")[0]
-        record["verify"] = dict(assembly=vruns["assembly"], disc=vruns["disc"],
-                                confinements_MPa=vruns["confinements_MPa"], **{k: row[k] for k in
-                                ("key", "dir", "macros", "residuals", "error", "reused")})
+        record["verify"].append(dict(assembly=vruns["assembly"], disc=vruns["disc"],
+                                     confinements_MPa=vruns["confinements_MPa"],
+                                     **{k: row[k] for k in ("key", "dir", "macros", "residuals", "error", "reused")}))
+        write()
     write()
     return record
 

@@ -107,7 +107,7 @@ def _f(v, fmt=".3g"):
 def format_markdown(rec: dict) -> str:
     """calibration.md: the command, the best set against the targets, the search, the
     sensitivity and uncertainty, the verification, the runs and their cost."""
-    sp, best, c = rec["space"], rec.get("best"), rec["counts"]
+    sp, best, c, verify = rec["space"], rec.get("best"), rec["counts"], rec.get("verify") or []
     cmd = rec["command"]
     lines = ["# Calibration", "", "Command: `" + (" ".join(cmd) if isinstance(cmd, list) else str(cmd)) + "`", "",
              f"Status: {rec['status']}. Base set {sp['base']}; specimens {rec['settings']['assembly']} / "
@@ -119,13 +119,13 @@ def format_markdown(rec: dict) -> str:
     lines += ["## Best set against the targets", "",
               f"Best evaluation: `{best['dir']}`, fit error {best['error']:.3g} (RMS of the residuals in "
               "tolerances; 1 = every target off by its tolerance).", "",
-              "| target | value | tolerance | best | residual |" + (" verify | residual |" if rec.get("verify") else ""),
-              "|---|---|---|---|---|" + ("---|---|" if rec.get("verify") else "")]
+              "| target | value | tolerance | best | residual |" + "".join(
+                  f" {v['assembly']} | residual |" for v in verify),
+              "|---|---|---|---|---|" + "---|---|" * len(verify)]
     for t in rec["targets"]:
         row = (f"| {t['label']} | {t['value']:g} {t['unit']} | {t['tolerance']:g} | {_f(best['macros'].get(t['name']))} | "
                f"{best['residuals'][t['label']]:+.2f} |")
-        if rec.get("verify"):
-            v = rec["verify"]
+        for v in verify:
             row += f" {_f(v['macros'].get(t['name']))} | {v['residuals'][t['label']]:+.2f} |"
         lines.append(row)
     lines += ["", "| parameter | unit | base | best | bounds |", "|---|---|---|---|---|"]
@@ -157,8 +157,7 @@ def format_markdown(rec: dict) -> str:
             rng = lambda iv: "-" if iv is None else f"{iv[0]:.4g} - {iv[1]:.4g}"
             lines.append(f"| {n} | {best['parameters'][n]:.4g} | {rng(u['alone'])} | "
                          f"{rng(u['joint']) if u['joint'] is not None else 'not determined'} |")
-    v = rec.get("verify")
-    if v:
+    for v in verify:
         lines += ["", f"## Verification on {v['assembly']} / {v['disc']}, confinements "
                   f"{_mpa(v['confinements_MPa'])}", "",
                   f"`{v['dir']}`: fit error {v['error']:.3g}; " + ", ".join(
