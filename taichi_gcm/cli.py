@@ -140,7 +140,12 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--assembly", default="small", help="cylinder (default small; the full study: coarse)")
     st.add_argument("--disc", default="tiny-disc", help="Brazilian disc (the full study: brazilian-coarse)")
     st.add_argument("--resolutions", default="", help="extra assemblies compared, e.g. coarse,fine")
-    st.add_argument("--quick", action="store_true", help="three rates and two layouts only")
+    st.add_argument("--quick", action="store_true", help="three rates (each also with adaptive loading) and two "
+                    "layouts only")
+    st.add_argument("--rate-controls", default=None, help="rate controls studied beside the fixed rate, at every "
+                    "studied rate: 'adaptive' (default) or '' for none")
+    st.add_argument("--redraw", default=None, metavar="STUDY_JSON", help="no run: re-analyse this study.json "
+                    "(each knob against its own reference) and write study.json, study.md, study.png to --out")
     st.add_argument("--rates", default=None, help="rate multiples studied, e.g. 8,4,2 (default 8,4,2,1,0.5)")
     st.add_argument("--layouts", default=None, help="layouts studied, ';'-separated, e.g. 'pcm;gcm5'")
     st.add_argument("--alphas", default=None, help="damping values studied, e.g. 0.5,0.8 ('' for none)")
@@ -385,6 +390,8 @@ def _calibrate(args) -> int:
 
 def _study(args) -> int:
     from taichi_gcm.studies.study import StudySettings, run_study
+    if args.redraw is not None:
+        return _study_redraw(args)
     extra = tuple(a.strip() for a in args.resolutions.split(",") if a.strip())
     s = StudySettings(params=args.params, assembly=args.assembly, disc=args.disc, assemblies=extra)
     if args.quick:
@@ -397,6 +404,25 @@ def _study(args) -> int:
     check_study(s)                                          # every run's inputs, before --out is made
     check_out_dir(_out_dir(args.out))
     study = run_study(s, _out_dir(args.out), overwrite=args.overwrite)
+    try:
+        from taichi_gcm.render.study_plot import plot_study
+        plot_study(study, Path(args.out) / "study.png")
+    except ImportError:                                      # pragma: no cover
+        pass
+    print((Path(args.out) / "study.md").read_text())
+    return EXIT_OK
+
+
+def _study_redraw(args) -> int:
+    """``study --redraw STUDY_JSON``: the analysis and the plot again, from measured rows."""
+    from taichi_gcm.studies.study_report import reanalyse
+    source = Path(args.redraw)
+    if not source.is_file():
+        raise InputError(f"--redraw: no study.json at {source}")
+    try:
+        study = reanalyse(source, _out_dir(args.out))
+    except (ValueError, KeyError, TypeError) as exc:
+        raise InputError(f"--redraw: {source} is not a study.json ({type(exc).__name__}: {exc})") from None
     try:
         from taichi_gcm.render.study_plot import plot_study
         plot_study(study, Path(args.out) / "study.png")
@@ -438,6 +464,13 @@ def _study_overrides(s, args):
         over["layouts"] = tuple(l.strip() for l in args.layouts.split(";") if l.strip())
         for layout in over["layouts"]:
             parse_layout(layout)
+    if getattr(args, "rate_controls", None) is not None:
+        from taichi_gcm.labtests.loading import FIXED, RATE_CONTROLS
+        over["rate_controls"] = tuple(c.strip() for c in args.rate_controls.split(",") if c.strip())
+        bad = [c for c in over["rate_controls"] if c not in RATE_CONTROLS or c == FIXED]
+        if bad:
+            raise InputError(f"--rate-controls: {', '.join(map(repr, bad))}: use "
+                             f"{', '.join(c for c in RATE_CONTROLS if c != FIXED)} (the fixed rate is always studied)")
     if args.base_rate is not None:
         over["base_rate"] = args.base_rate
     if args.reference is not None:

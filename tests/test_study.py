@@ -147,6 +147,8 @@ def test_result_reports_the_study_bound_for_its_settings(tmp_path):
     (["--alphas", "0.5,1.2"], "--alphas: damping must be in (0, 1)"),
     (["--layouts", "pcm;hexagon"], "unknown local-point layout 'hexagon'"),
     (["--reference", "0.5:nope"], "unknown local-point layout 'nope'"),
+    (["--rate-controls", "fixed"], "--rate-controls: 'fixed': use adaptive"),
+    (["--redraw", "no-such-study.json"], "--redraw: no study.json at no-such-study.json"),
 ])
 def test_study_knob_options_are_validated(argv, needle, tmp_path, capsys):
     from taichi_gcm.cli import main
@@ -155,14 +157,29 @@ def test_study_knob_options_are_validated(argv, needle, tmp_path, capsys):
     assert not (tmp_path / "s").exists()
 
 
+def test_study_redraw_rewrites_the_analysis_and_plot_without_runs(tmp_path, capsys):
+    from taichi_gcm.cli import main
+    (tmp_path / "old.json").write_text(json.dumps(_fake_study()))
+    assert main(["study", "--redraw", str(tmp_path / "old.json"), "--out", str(tmp_path / "new")]) == 0
+    assert "## Numerical error" in capsys.readouterr().out
+    assert (tmp_path / "new" / "study.png").stat().st_size > 1000
+    assert json.loads((tmp_path / "new" / "study.json").read_text())["references"]["numerical"]["rate"] == 0.5
+    (tmp_path / "broken.json").write_text("{}")
+    assert main(["study", "--redraw", str(tmp_path / "broken.json"), "--out", str(tmp_path / "b")]) == 2
+    assert "is not a study.json" in capsys.readouterr().err
+
+
 def test_study_knob_options_set_the_plan():
     import argparse
     from taichi_gcm.cli import _study_overrides
     args = argparse.Namespace(rates="8,4", layouts="pcm;rings(2,8)", alphas="", base_rate=4.0,
-                              reference="2:gcm5")
+                              reference="2:gcm5", rate_controls="")
     s = _study_overrides(StudySettings(), args)
     assert s.rates == (8.0, 4.0) and s.layouts == ("pcm", "rings(2,8)") and s.alphas == ()
     assert s.base_rate == 4.0 and s.reference == dict(rate=2.0, layout="gcm5")
+    assert [k for k, _ in plan(s)] == ["reference", "rate", "rate", "layout", "layout"]     # --rate-controls ''
+    args.rate_controls = "adaptive"
+    s = _study_overrides(StudySettings(), args)
     assert [k for k, _ in plan(s)] == ["reference", "rate", "rate", *["rate_control"] * 3, "layout", "layout"]
 
 
