@@ -142,13 +142,14 @@ def imbalance(b: dict) -> float:
     return b["boundary_work"] + b["panel_edge_work"] + b["wall_host_work"] - stored - spent
 
 
-def panel_scene(y0=0.0, velocity=(0.0, 0.0, 0.0), half2=2 * R):
+def panel_scene(y0=0.0, velocity=(0.0, 0.0, 0.0), half2=2 * R, band=0.0):
     """A prescribed particle at (0, y0, 0) moving at ``velocity`` [m per step] and a fixed
-    panel facing -x whose plane it overlaps by DELTA, R high (z) and ``half2`` wide (y)."""
+    panel facing -x whose plane it overlaps by DELTA, R high (z) and ``half2`` wide (y), with
+    an edge band of ``band`` along y (0: a hard edge)."""
     b = ModelBuilder()
     b.add_particles([[0.0, y0, 0.0]], R, kind=[1], velocity=[velocity])
     b.add_wall((R - DELTA, 0.0, 0.0), (-1.0, 0.0, 0.0), modulus=A1.E_compression, stiffness_factor=0.1,
-               axis1=(0.0, 0.0, 1.0), half1=R, half2=half2)
+               axis1=(0.0, 0.0, 1.0), half1=R, half2=half2, edge_band=(0.0, band))
     return Solver(b.finalize(mode="quasi-static", energy=True), sync_every=10)
 
 
@@ -221,6 +222,28 @@ def test_particle_sliding_across_a_panel_gets_and_gives_back_its_contact_energy(
     b = sv.energy()
     assert b["strain_walls"] == 0.0 and abs(b["panel_edge_work"]) < 1e-9 * stored
     assert b["boundary_work"] == 0.0
+
+
+def test_particle_sliding_across_an_edge_band_gets_its_energy_with_its_travel():
+    """As above on a panel whose force ramps down over the outer half of its half width
+    (laws.panel_weight): the contact energy comes in over the band, each step's share
+    counted as the panel's work (k_w DELTA^2 (w1 - w0) / 2), and goes at the far side; the
+    budget closes to round-off at every record."""
+    speed, half2 = 1e-7, 1e-4
+    sv = panel_scene(y0=-half2 - 0.5 * speed, velocity=(0.0, speed, 0.0), half2=half2, band=0.5)
+    stored = 0.5 * K_PANEL * DELTA ** 2
+    sv.step(150)
+    b = sv.energy()
+    q = 149.5 * speed / (0.5 * half2)          # 0.3 of the band in: w = q^2 (3 - 2 q)
+    assert b["strain_walls"] == pytest.approx(q * q * (3 - 2 * q) * stored, rel=1e-9)
+    assert b["panel_edge_work"] == pytest.approx(b["strain_walls"], rel=1e-12)
+    worst = 0.0
+    for _ in range(20):
+        sv.step(100)
+        worst = max(worst, abs(imbalance(sv.energy())))
+    b = sv.energy()
+    assert b["strain_walls"] == 0.0 and abs(b["panel_edge_work"]) < 1e-9 * stored
+    assert worst < 1e-12 * stored
 
 
 def test_particle_entering_a_panel_while_pressing_closes_at_every_step():

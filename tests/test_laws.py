@@ -78,23 +78,40 @@ def test_unbonded_force_is_linear_then_coulomb():
 @ti.kernel
 def _wall(inp: nd2, out: nd2):
     for i in range(inp.shape[0]):
-        ov = laws.wall_overlap(v3(inp, i, 0), inp[i, 3], vec3(0.0, 0.0, 0.0), vec3(0.0, 0.0, 1.0),
-                               vec3(1.0, 0.0, 0.0), vec3(0.0, 1.0, 0.0), inp[i, 4], inp[i, 5])
-        out[i, 0] = ov
+        ov, weight = laws.wall_overlap(v3(inp, i, 0), inp[i, 3], vec3(0.0, 0.0, 0.0), vec3(0.0, 0.0, 1.0),
+                                       vec3(1.0, 0.0, 0.0), vec3(0.0, 1.0, 0.0), inp[i, 4], inp[i, 5],
+                                       inp[i, 7], inp[i, 8])
+        out[i, 0] = ov * weight
         out[i, 1], out[i, 2] = laws.wall_contact(ov, inp[i, 6], inp[i, 3])
+        out[i, 3] = weight
 
 
 def test_wall_overlap_and_contact():
     r, kmod = 1e-3, 50e9
-    o = call(_wall, [[0, 0, 0.9e-3, r, 0, 0, kmod],           # unbounded plane: overlap 0.1 mm
-                     [0, 0, 1.1e-3, r, 0, 0, kmod],           # apart
-                     [2e-3, 0, 0.9e-3, r, 1e-3, 0, kmod],     # off a bounded panel (half extent 1 mm)
-                     [0.5e-3, 0, 0.9e-3, r, 1e-3, 1e-3, kmod],
-                     [0.5e-3, 0, -0.2e-3, r, 1e-3, 1e-3, kmod],   # centre behind a bounded panel
-                     [0.5e-3, 0, -0.2e-3, r, 0, 0, kmod]], 3)     # behind an unbounded plane
+    o = call(_wall, [[0, 0, 0.9e-3, r, 0, 0, kmod, 0, 0],           # unbounded plane: overlap 0.1 mm
+                     [0, 0, 1.1e-3, r, 0, 0, kmod, 0, 0],           # apart
+                     [2e-3, 0, 0.9e-3, r, 1e-3, 0, kmod, 0, 0],     # off a bounded panel (half extent 1 mm)
+                     [0.5e-3, 0, 0.9e-3, r, 1e-3, 1e-3, kmod, 0, 0],
+                     [0.5e-3, 0, -0.2e-3, r, 1e-3, 1e-3, kmod, 0, 0],   # centre behind a bounded panel
+                     [0.5e-3, 0, -0.2e-3, r, 0, 0, kmod, 0, 0]], 4)     # behind an unbounded plane
     kw = kmod * math.pi * r                                   # k_w = factor E_c pi R (SPEC §5)
     assert o[:, 0] == pytest.approx([1e-4, 0, 0, 1e-4, 0, 1.2e-3], rel=1e-12, abs=0)
     assert o[0, 2] == kw and o[0, 1] == pytest.approx(kw * 1e-4, rel=1e-12)
+    assert o[[0, 3, 5], 3].tolist() == [1.0, 1.0, 1.0] and o[[2, 4], 3].tolist() == [0.0, 0.0]
+
+
+def test_panel_force_ramps_down_over_its_edge_band():
+    """A panel of half extents 1 mm with edge bands of 20% (x) and 10% (y): full force up to
+    0.8 mm (x), then q^2 (3 - 2 q) down to 0 at the edge (q = (1 mm - |x|) / 0.2 mm), the
+    product along both axes; a hard edge (band 0) keeps its whole force up to the edge."""
+    r, kmod, h = 1e-3, 50e9, 1e-3
+    rows = [[x, y, 0.9e-3, r, h, h, kmod, 0.2, 0.1] for x, y in
+            ((0.8e-3, 0.0), (0.9e-3, 0.0), (-0.95e-3, 0.0), (0.9e-3, 0.95e-3), (1e-3, 0.0), (1.01e-3, 0.0))]
+    rows.append([0.999e-3, 0.0, 0.9e-3, r, h, h, kmod, 0.0, 0.0])
+    w = call(_wall, rows, 4)[:, 3]
+    smooth = lambda q: q * q * (3 - 2 * q)
+    assert w == pytest.approx([1.0, smooth(0.5), smooth(0.25), smooth(0.5) * smooth(0.5), 0.0, 0.0, 1.0],
+                              rel=1e-9, abs=1e-15)
 
 
 @ti.kernel
@@ -103,15 +120,15 @@ def _edge(inp: nd2, out: nd2):
         out[i, 0] = laws.panel_edge_work(inp[i, 0], inp[i, 1], inp[i, 2], inp[i, 3], inp[i, 4])
 
 
-def test_panel_edge_work_is_the_jump_beyond_the_trapezoid():
-    """(ov0, ov1, plane0, plane1, k_w): a sphere entering a panel's footprint at plane
-    overlaps 2 then 3 gets k_w 2 3 / 2 (its energy after the step, k 3^2 / 2, less the
-    trapezoid work k 3 (3 - 2) / 2), leaving it gives back k 2 3 / 2; a contact that stays on
-    (ov = plane), stays cut, or starts from a plane overlap of 0 or less, nothing."""
+def test_panel_edge_work_is_the_energy_no_force_paid():
+    """(ov0, ov1, w0, w1, k_w): a sphere at plane overlaps 2 then 3 whose panel weight goes
+    from 0 to 1 (a hard edge) gets k_w 2 3 / 2 (its energy after the step, k 3^2 / 2, less the
+    trapezoid work k 3 (3 - 2) / 2), from 1 to 0 gives it back, across part of a band the
+    share; nothing where the weight stays or the sphere is apart."""
     k = 4.0
-    o = call(_edge, [[0, 3, 2, 3, k], [2, 0, 2, 3, k], [2, 3, 2, 3, k], [0, 0, 2, 3, k], [0, 3, -1, 3, k],
-                     [0, 0, -1, -2, k]], 1)[:, 0]
-    assert o.tolist() == [0.5 * k * 6, -0.5 * k * 6, 0.0, 0.0, 0.0, 0.0]
+    o = call(_edge, [[2, 3, 0, 1, k], [2, 3, 1, 0, k], [2, 3, 0.25, 0.75, k], [2, 3, 0.5, 0.5, k],
+                     [0, 3, 0, 1, k]], 1)[:, 0]
+    assert o.tolist() == [0.5 * k * 6, -0.5 * k * 6, 0.25 * k * 6, 0.0, 0.0]
 
 
 @ti.kernel

@@ -10,7 +10,8 @@ assembly genesis makes, of history.csv and cracks.csv, the key result numbers at
 ``repr`` and the state arrays of a checkpoint. Runs: a cracking uniaxial test (gcm5),
 the same with the one-point layout, a cracking Brazilian test, a triaxial test with the
 servo-driven membrane (10 MPa, ``--membrane fixed --iso-settle inf``: the membrane and the
-isotropic stage of those runs), and a
+isotropic stage of those runs, and the panels' hard edges: ``EDGE_BANDS`` holds the same
+run with the edge bands of issue 16), and a
 checkpoint/resume round trip (which must give the uniaxial run's digest). history.csv is
 digested over its first ten columns (``runformat.HISTORY_BASE_COLUMNS``, those it had then):
 later columns are appended to every row and leave those bytes as they were.
@@ -24,6 +25,7 @@ import numpy as np
 import pytest
 
 from taichi_gcm.labtests import checkpoint as C
+from taichi_gcm.labtests import scene
 from taichi_gcm.cli import main
 
 # the runs of before: the paper's literal cracked contact (issue 16 made "surface" the default)
@@ -86,6 +88,14 @@ REFERENCE = {
     },
 }
 REFERENCE["checkpointed"] = REFERENCE["resumed"] = REFERENCE["uniaxial"]   # the same run
+# the triaxial run above is made with the membrane panels' hard edges of before (their edge
+# bands set to 0, labtests.scene.PANEL_EDGE_BAND); with the edge bands of issue 16 (a panel's
+# force ramps to 0 over its overlap with its neighbours) the same run gives these, stored on
+# the commit that made them (docs/engine.md, "Walls")
+EDGE_BANDS = {
+    'history.csv': 'a7a32421f1756156c9b52a4b4f00f8eee1d4eef102829d30acdfafd05daaf941',
+    'cracks.csv': '7b0f8df4827d42600fa737711aaa93c9b24c56949981026fefa790be7f3a7839',
+}
 
 
 def sha(data: bytes) -> str:
@@ -143,7 +153,10 @@ def digests(tmp_path_factory, tiny, tiny_disc):
     base = tmp_path_factory.mktemp("same_bits")
     got = {"assembly.tiny": digest_assembly(tiny), "assembly.tiny-disc": digest_assembly(tiny_disc)}
     for name in RUNS:
-        got[name] = run(name, base / name)
+        with pytest.MonkeyPatch.context() as mp:
+            mp.setattr(scene, "PANEL_EDGE_BAND", (0.0, 0.0))        # the hard edges of before
+            got[name] = run(name, base / name)
+    got["triaxial.edge-bands"] = run("triaxial", base / "edge-bands")
     # checkpoint round trip: the same uniaxial run with checkpoints, its result and the
     # newest checkpoint removed, resumed from the one before
     ck = base / "checkpointed"
@@ -161,6 +174,11 @@ def digests(tmp_path_factory, tiny, tiny_disc):
                                  "checkpoint.state", "resumed"])
 def test_same_bits_as_before_the_redesign(digests, key):
     assert digests[key] == REFERENCE[key]
+
+
+def test_membrane_edge_bands_change_the_triaxial_run_as_stored(digests):
+    got = digests["triaxial.edge-bands"]
+    assert {k: got[k] for k in EDGE_BANDS} == EDGE_BANDS and got != REFERENCE["triaxial"]
 
 
 def test_checkpoints_and_resume_change_nothing(digests):

@@ -25,7 +25,7 @@ def test_column_constants_are_the_kernels_layout():
     assert (S.P_X, S.P_XREF, S.P_FEXT, S.P_E, S.P_E0, S.P_EW, S.N_PARTICLE) == (0, 5, 6, 7, 8, 9, 10)
     assert (S.WL_PARTIAL, S.WL_WORK, S.N_WALL_LOAD, 2 * S.WALL_CHUNKS) == (4, 132, 133, 128)
     assert (S.B_E, S.N_BOND_VEC, S.CV_E, S.N_CONTACT_VEC) == (5, 6, 6, 7)
-    assert (S.FL_CONTACT_OVERFLOW, S.N_FLAGS, S.LOG_COLS, S.N_WALL_CONST) == (11, 12, 10, 4)
+    assert (S.FL_CONTACT_OVERFLOW, S.N_FLAGS, S.LOG_COLS, S.WC_BAND1, S.N_WALL_CONST) == (11, 12, 10, 4, 6)
     assert S.HOT_MODEL == ("bond_ab", "bond_const", "layout", "particle_const", "particle_kind", "csr")
     assert S.HOT_STATE == ("particle", "bond_vec", "point_f", "point_int")
 

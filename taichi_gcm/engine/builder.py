@@ -104,12 +104,14 @@ class ModelBuilder:
 
     def add_wall(self, point, normal, velocity=(0.0, 0.0, 0.0), modulus: float | None = None,
                  stiffness_factor: float = 1.0, axis1=None, half1: float = 0.0, half2: float = 0.0,
-                 kind: int = 0, vmax: float = 2e-8) -> int:
+                 kind: int = 0, vmax: float = 2e-8, edge_band=(0.0, 0.0)) -> int:
         """A rigid planar wall through ``point`` with inward unit ``normal``, moving at
         ``velocity``. Contact stiffness with a particle of radius R is
         ``stiffness_factor * E * pi * R`` (SPEC §5) where E is ``modulus`` or the bonds'
         compression modulus. ``half1``/``half2`` > 0 bound the wall to a panel of that
-        half-extent along ``axis1`` and ``normal x axis1``. ``vmax`` caps a servo-driven
+        half-extent along ``axis1`` and ``normal x axis1``; ``edge_band`` (two fractions of
+        those half extents, in [0, 1)) the bands inside a panel's edges over which its force
+        ramps down to 0 (laws.panel_weight; 0: a hard edge). ``vmax`` caps a servo-driven
         wall's travel [m per step, in both modes]; ``velocity`` is in m/s (m per step in
         quasi-static mode, where dt = 1). Returns the wall index."""
         n = np.asarray(normal, np.float64)
@@ -117,6 +119,9 @@ class ModelBuilder:
             raise InputError(f"wall normal must be a finite non-zero vector, got {normal}")
         if stiffness_factor <= 0 or (modulus is not None and modulus <= 0):
             raise InputError("wall stiffness_factor and modulus must be > 0")
+        band = np.broadcast_to(np.asarray(edge_band, np.float64), (2,))
+        if not np.all((band >= 0) & (band < 1)):
+            raise InputError(f"wall edge_band must be two fractions in [0, 1), got {edge_band}")
         n = n / np.linalg.norm(n)
         if axis1 is None:
             axis1 = np.cross(n, [1.0, 0.0, 0.0] if abs(n[0]) < 0.9 else [0.0, 1.0, 0.0])
@@ -126,7 +131,8 @@ class ModelBuilder:
         e2 = np.cross(n, e1)
         self._walls.append(dict(x=np.asarray(point, np.float64), n=n, v=np.asarray(velocity, np.float64),
                                 e1=e1, e2=e2, modulus=modulus, factor=float(stiffness_factor),
-                                half1=float(half1), half2=float(half2), kind=int(kind), vmax=float(vmax)))
+                                half1=float(half1), half2=float(half2), kind=int(kind), vmax=float(vmax),
+                                band=band.copy()))
         return len(self._walls) - 1
 
     # ------------------------------------------------------------------ finalize
@@ -183,7 +189,7 @@ class ModelBuilder:
             E = w["modulus"] if w["modulus"] is not None else E_ref
             if E is None:
                 raise InputError(f"wall {i}: give a modulus, the scene has no bonded material")
-            wall_const[i] = (w["factor"] * E, w["half1"], w["half2"], w["vmax"])
+            wall_const[i] = (w["factor"] * E, w["half1"], w["half2"], w["vmax"], *w["band"])
         stack = lambda key: np.array([w[key] for w in walls]).reshape(-1, 3) if W else np.zeros((1, 3))
         cmat = contact_material or material
         contact_kt = None

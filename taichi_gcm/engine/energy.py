@@ -5,9 +5,9 @@
 * ``W``: the work of the walls on the particles (wall_load WL_WORK, accumulated in the step:
   each step's reaction times the wall's mid-step travel) and of what drives the
   prescribed-velocity particles (the force they resist times their travel, P_E0);
-* ``W_edge``: the energy bounded panels give particles (or take from them) in the steps
-  where a panel's footprint or one-sided rule switches a contact that overlaps its plane
-  (``laws.panel_edge_work``, particle row P_EW[0], counted by the step kernel);
+* ``W_edge``: the energy bounded panels give particles (or take from them) where a panel's
+  weight changes under a sphere overlapping its plane (an edge band, the one-sided rule;
+  ``laws.panel_edge_work``, particle row P_EW[0], counted by the step kernel);
 * ``W_host``: the work of the host's changes of the walls between steps (a following
   membrane's panels re-centred and resized, Solver.set_wall_geometry): the change of the
   wall-contact energy across each, ``add_host_work`` (P_EW[1]);
@@ -35,8 +35,8 @@ import taichi as ti
 
 from taichi_gcm.engine import schema as S
 from taichi_gcm.engine.fields import STORAGES, f64, nd_f, nd_f2, nd_i, nd_i2, nd_v3_2, vec2
-from taichi_gcm.engine.kernels import last_step_edge_work
-from taichi_gcm.engine.laws import spring_energy, unbonded_stiffness, wall_contact, wall_overlap
+from taichi_gcm.engine.kernels import last_step_edge_work, touch
+from taichi_gcm.engine.laws import spring_energy, unbonded_stiffness, wall_contact
 
 # columns of the per-particle output of the stored-energy kernel: elastic energy [J] of
 # intact points, cracked points, unbonded contacts, wall contacts; compressive point force
@@ -134,16 +134,15 @@ def make_stored(hot):
                 base = n_walls + 1 + n_cand
                 for k in range(wall_lists[base + i], wall_lists[base + i + 1]):
                     w = wall_lists[base + n_particles + 1 + k]
-                    ov = wall_overlap(x, r, wall[w, S.W_X], wall_geom[w, S.WG_N], wall_geom[w, S.WG_E1],
-                                      wall_geom[w, S.WG_E2], wall_const[w, S.WC_HALF1], wall_const[w, S.WC_HALF2])
-                    if ov > 0.0:
+                    ov, weight = touch(x, r, w, wall[w, S.W_X], wall_geom, wall_const)
+                    if ov > 0.0 and weight > 0.0:
                         fn, kw = wall_contact(ov, wall_const[w, S.WC_KMOD], r)
-                        walls += spring_energy(fn, 0.0, kw, 0.0)
+                        walls += weight * spring_energy(fn, 0.0, kw, 0.0)
                         if ti.static(features.energy):
                             approach = (wall[w, S.W_V] - particle[i, S.P_V]).dot(wall_geom[w, S.WG_N]) * dt
-                            half += 0.5 * fn * approach
+                            half += 0.5 * weight * fn * approach
                     if ti.static(features.energy):
-                        edge += last_step_edge_work(x, particle[i, S.P_V], r, ov, w, dt, wall, wall_geom,
+                        edge += last_step_edge_work(x, particle[i, S.P_V], r, ov, weight, w, dt, wall, wall_geom,
                                                     wall_const)
             out[i, E_INTACT] = intact
             out[i, E_CRACKED] = cracked

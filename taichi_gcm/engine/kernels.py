@@ -218,34 +218,36 @@ def wall_sum(w, k0, k1, particle: ti.template(), particle_const: ti.template(), 
     kmod = wall_const[w, WC_KMOD]
     for k in range(k0, k1):
         i = wall_lists[n_walls + 1 + k]
-        ov = wall_overlap(particle[i, P_X], particle_const[i, PC_R], wall[w, W_X],
-                          wall_geom[w, WG_N], wall_geom[w, WG_E1], wall_geom[w, WG_E2],
-                          wall_const[w, WC_HALF1], wall_const[w, WC_HALF2])
-        if ov > 0.0:
+        ov, weight = touch(particle[i, P_X], particle_const[i, PC_R], w, wall[w, W_X], wall_geom, wall_const)
+        if ov > 0.0 and weight > 0.0:
             fn, kw = wall_contact(ov, kmod, particle_const[i, PC_R])
-            total += fn
-            ksum += kw
+            total += weight * fn
+            ksum += weight * kw
     return total, ksum
 
 
 @ti.func
-def last_step_edge_work(x: vec3, v: vec3, r: f64, ov: f64, w, dt: f64, wall: ti.template(),
+def touch(x: vec3, r: f64, w, wx: vec3, wall_geom: ti.template(), wall_const: ti.template()):
+    """``laws.wall_overlap`` (overlap [m], weight) of the sphere at ``x`` with wall w at ``wx``."""
+    return wall_overlap(x, r, wx, wall_geom[w, WG_N], wall_geom[w, WG_E1], wall_geom[w, WG_E2],
+                        wall_const[w, WC_HALF1], wall_const[w, WC_HALF2], wall_const[w, WC_BAND1],
+                        wall_const[w, WC_BAND2])
+
+
+@ti.func
+def last_step_edge_work(x: vec3, v: vec3, r: f64, ov: f64, weight: f64, w, dt: f64, wall: ti.template(),
                         wall_geom: ti.template(), wall_const: ti.template()) -> f64:
     """``laws.panel_edge_work`` of the last step for the sphere now at ``x`` (overlap ``ov``
-    with wall w): where it and the wall were before the step, each position less its last
-    travel (``v dt``, the wall's ``W_V dt``), in the wall's geometry now (what the host
-    changed between steps is its own term, Solver.set_wall_geometry). Unbounded walls: 0."""
-    h1, h2 = wall_const[w, WC_HALF1], wall_const[w, WC_HALF2]
+    and weight with wall w): where it and the wall were before the step, each position less
+    its last travel (``v dt``, the wall's ``W_V dt``), in the wall's geometry now (what the
+    host changed between steps is its own term, Solver.set_wall_geometry). Unbounded walls: 0."""
     work = 0.0
-    if h1 > 0.0 or h2 > 0.0:
-        wx, wn = wall[w, W_X], wall_geom[w, WG_N]
-        x0, wx0 = x - v * dt, wx - wall[w, W_V] * dt
-        plane1 = r - (x - wx).dot(wn)
-        plane0 = r - (x0 - wx0).dot(wn)
-        if plane0 > 0.0 or plane1 > 0.0:
-            ov0 = wall_overlap(x0, r, wx0, wn, wall_geom[w, WG_E1], wall_geom[w, WG_E2], h1, h2)
+    if wall_const[w, WC_HALF1] > 0.0 or wall_const[w, WC_HALF2] > 0.0:
+        x0, wx0 = x - v * dt, wall[w, W_X] - wall[w, W_V] * dt
+        ov0, weight0 = touch(x0, r, w, wx0, wall_geom, wall_const)
+        if weight0 != weight and ov0 > 0.0 and ov > 0.0:
             _, kw = wall_contact(0.0, wall_const[w, WC_KMOD], r)
-            work = panel_edge_work(ov0, ov, plane0, plane1, kw)
+            work = panel_edge_work(ov0, ov, weight0, weight, kw)
     return work
 
 
@@ -357,14 +359,14 @@ def integrate_phase(csr: ti.template(), bond_vec: ti.template(), contact_csr: ti
             base = n_walls + 1 + n_cand
             for k in range(wall_lists[base + i], wall_lists[base + i + 1]):
                 w = wall_lists[base + n_particles + 1 + k]
-                ov = wall_overlap(x, r, wall[w, W_X], wall_geom[w, WG_N], wall_geom[w, WG_E1],
-                                  wall_geom[w, WG_E2], wall_const[w, WC_HALF1], wall_const[w, WC_HALF2])
-                if ov > 0.0:
+                ov, weight = touch(x, r, w, wall[w, W_X], wall_geom, wall_const)
+                if ov > 0.0 and weight > 0.0:
                     fn, kw = wall_contact(ov, wall_const[w, WC_KMOD], r)
-                    f += fn * wall_geom[w, WG_N]
-                    kt += 2.0 * kw
+                    f += (weight * fn) * wall_geom[w, WG_N]
+                    kt += 2.0 * (weight * kw)
                 if ti.static(features.energy):
-                    edge += last_step_edge_work(x, particle[i, P_V], r, ov, w, dt, wall, wall_geom, wall_const)
+                    edge += last_step_edge_work(x, particle[i, P_V], r, ov, weight, w, dt, wall, wall_geom,
+                                                wall_const)
         f_last, m_last = vec3(0.0, 0.0, 0.0), vec3(0.0, 0.0, 0.0)   # the last step's (energy, scaled masses)
         if ti.static(features.energy and features.quasi_static):
             f_last, m_last = particle[i, P_F], particle[i, P_M]

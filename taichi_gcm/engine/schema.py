@@ -96,7 +96,9 @@ ARRAYS = (
     Array("wall_const", "model", "wall", ("W", "COLS"), "f64", 0, "WC", (
         C("KMOD", "Pa", "stiffness modulus factor E_c (k_w = KMOD pi r)"),
         C("HALF1", "m", "panel half extent along e1 (<= 0: unbounded)"),
-        C("HALF2", "m", "panel half extent along e2"), C("VMAX", "m/step", "servo travel limit")),
+        C("HALF2", "m", "panel half extent along e2"), C("VMAX", "m/step", "servo travel limit"),
+        C("BAND1", "-", "edge band along e1 where the panel's force ramps to 0 at its edge, a fraction of "
+          "HALF1 (0: a hard edge)"), C("BAND2", "-", "edge band along e2, a fraction of HALF2")),
           "wall constants"),
     Array("contact_const", "model", "scene", ("COLS",), "f64", 0, "CC", (
         C("E", "Pa", "E_c of unbonded contacts"), C("ETA", "-", "Ks / Kn"), C("MU", "-", "friction"),

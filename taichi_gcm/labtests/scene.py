@@ -28,6 +28,10 @@ MEMBRANE_FACTOR = 0.1        # "around 10% of the inter-particle stiffness" (pap
 # edges, so no particle slips between two of them as they move inward
 PANEL_WIDTH_OVERLAP = 1.15
 PANEL_HEIGHT_OVERLAP = 1.02
+# a panel's force ramps to 0 over its overlap with its neighbours (laws.panel_weight): a
+# particle that slides onto a panel it already overlaps deeply (a panel further in than its
+# neighbours) gets the force with its travel, not in one step (docs/engine.md, "Walls")
+PANEL_EDGE_BAND = (1.0 - 1.0 / PANEL_HEIGHT_OVERLAP, 1.0 - 1.0 / PANEL_WIDTH_OVERLAP)
 
 
 @dataclass(frozen=True)
@@ -149,7 +153,7 @@ def _add_membrane(b, x, r, geometry, settings, z_low, z_high):
     along the axis (wall order: level by level from the bottom, sectors counter-clockwise
     from +x). Panels do not interact with each other and overlap slightly at their edges
     (PANEL_WIDTH_OVERLAP, PANEL_HEIGHT_OVERLAP) so no particle can slip between two of them
-    as they move inward."""
+    as they move inward; their forces ramp to 0 over that overlap (PANEL_EDGE_BAND)."""
     n_s, n_l = settings.membrane_sectors, settings.membrane_levels
     if n_s < 6 or n_l < 1:
         raise InputError(f"membrane needs at least 6 sectors and 1 level, got {n_s} x {n_l}")
@@ -164,7 +168,8 @@ def _add_membrane(b, x, r, geometry, settings, z_low, z_high):
             th = 2 * np.pi * (i + 0.5) / n_s
             out = np.array([np.cos(th), np.sin(th), 0.0])
             walls.append(b.add_wall(rho * out + [0, 0, zc], -out, stiffness_factor=settings.membrane_factor,
-                                    axis1=(0.0, 0.0, 1.0), half1=half_h, half2=half_w, kind=1))
+                                    axis1=(0.0, 0.0, 1.0), half1=half_h, half2=half_w, kind=1,
+                                    edge_band=PANEL_EDGE_BAND))
             # nominal area: the panel's share of the cylinder surface
             areas.append(2 * np.pi * rho / n_s * height / n_l)
     return walls, areas
