@@ -88,6 +88,21 @@ def test_a_restart_runs_nothing_new(closed_form):
     rec2 = run_calibration(settings(), out, evaluator=again, log=lambda *_: None)
     assert again.points == 0 and rec2["counts"]["evaluations_made"] == 0
     assert rec2["best"]["key"] == rec["best"]["key"] and rec2["counts"]["evaluations"] == rec["counts"]["evaluations"]
+    first, second = rec2["sessions"]                           # the cost of both sessions is kept
+    assert first["runs_made"] == 4 * rec["counts"]["evaluations"] and second["runs_made"] == 0
+    assert rec2["total"]["cpu_s"] == pytest.approx(first["cpu_s"] + second["cpu_s"])
+
+
+def test_the_best_is_the_searchs_not_a_lower_sensitivity_point(tmp_path):
+    s = settings()
+    space = make_space(parameter_set(s.base), s.free)
+    evals = calibrate.Evaluations(tmp_path, space, s.targets, ClosedForm(), s.runs(), budget=3, log=lambda *_: None)
+    far, near = evals.batch([np.full(4, 0.1), np.full(4, 0.5)], "start")
+    evals.chosen = near["key"]                                  # the search ended here
+    lower = evals.batch([space.to_unit([OPTIMUM[n] for n in FREE])], "sensitivity")[0]
+    assert evals.lowest()["key"] == lower["key"] != near["key"] and evals.best()["key"] == near["key"]
+    with pytest.raises(calibrate.BudgetSpent):
+        evals.batch([np.full(4, 0.9)], "step")
 
 
 def test_verify_runs_the_best_set_on_another_specimen(tmp_path):

@@ -240,6 +240,7 @@ class Evaluations:
         self.runs, self.budget, self.log, self.on_batch = runs, budget, log, on_batch
         self.rows: dict[str, dict] = {}
         self.history: list[dict] = []
+        self.chosen: str | None = None      # the search's best, kept while the sensitivity runs around it
 
     def point(self, u):
         values = self.space.from_unit(u)
@@ -275,7 +276,7 @@ class Evaluations:
             self.log(f"{kind}: {len(jobs)} evaluation(s) in {time.time() - t0:.0f} s")
         rows = [self.rows[k] for k, _, _ in points]
         self.history.append(dict(kind=kind, keys=[r["key"] for r in rows], errors=[r["error"] for r in rows],
-                                 best_error=self.best()["error"], evaluations=len(self.rows), new=len(jobs)))
+                                 best_error=self.lowest()["error"], evaluations=len(self.rows), new=len(jobs)))
         if self.on_batch is not None:
             self.on_batch()
         return rows
@@ -299,8 +300,14 @@ class Evaluations:
     def residual_vector(self, row) -> np.ndarray:
         return np.array([row["residuals"][t.label] for t in self.targets], float)
 
-    def best(self) -> dict:
+    def lowest(self) -> dict:
+        """The evaluation of the lowest cost so far."""
         return min(self.rows.values(), key=lambda r: (r["cost"], r["index"]))
+
+    def best(self) -> dict:
+        """The search's result: the lowest evaluation, or the one ``chosen`` when the search ended
+        (a sensitivity point that happens to be lower is a finite difference, not a result)."""
+        return self.rows[self.chosen] if self.chosen else self.lowest()
 
 
 def jacobian_points(u, step: float) -> tuple[list[np.ndarray], np.ndarray]:
@@ -371,15 +378,22 @@ def _run_calibration(s, space, out, workers, scheduler, threads, log, overwrite,
     n = len(space.names)
     record = dict(command=command(call_repr("taichi_gcm.studies.calibrate.run_calibration", str(out))),
                   settings=asdict(s), status="running")
+    sessions = _sessions(out / "calibration.json")
+    started = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
 
     def write():
         record.update(report.summary(evals, s, space), wall_s=time.time() - t0, cpu_s=_cpu_s() - cpu0)
+        now = dict(started_utc=started, command=record["command"], wall_s=record["wall_s"], cpu_s=record["cpu_s"],
+                   evaluations_made=record["counts"]["evaluations_made"], runs_made=record["counts"]["runs_made"])
+        record["sessions"] = [*sessions, now]
+        record["total"] = {k: sum(x[k] for x in record["sessions"]) for k in ("wall_s", "cpu_s", "runs_made")}
         write_json(out / "calibration.json", record)
         atomic_write(out / "calibration.md", report.format_markdown(record).encode())
 
     evals = Evaluations(out, space, s.targets, evaluator, runs, s.max_evals - (n if s.sensitivity else 0), log, write)
     record["status"] = search(evals, s, log)
     best = evals.best()
+    evals.chosen = best["key"]
     if s.sensitivity:
         evals.budget = s.max_evals
         points, steps = jacobian_points(best["u"], s.step)
@@ -395,6 +409,19 @@ def _run_calibration(s, space, out, workers, scheduler, threads, log, overwrite,
         write()
     write()
     return record
+
+
+def _sessions(path: Path) -> list[dict]:
+    """The sessions an earlier calibration.json in this directory records (a restart adds one)."""
+    try:
+        old = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return []
+    if "sessions" in old:
+        return list(old["sessions"])
+    keys = ("wall_s", "cpu_s")
+    return [dict(command=old.get("command"), runs_made=old.get("counts", {}).get("runs_made", 0),
+                 **{k: old.get(k, 0.0) for k in keys})] if all(k in old for k in keys) else []
 
 
 def _cpu_s() -> float:

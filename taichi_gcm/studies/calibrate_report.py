@@ -45,6 +45,7 @@ def summary(evals, s, space) -> dict:
                    base_values={n: space.value(space.base, n) for n in space.names}),
         targets=[asdict(t) for t in s.targets],
         evaluations=rows, history=evals.history, best=evals.best() if rows else None,
+        lowest=evals.lowest()["key"] if rows else None,
         counts=dict(evaluations=len(rows), evaluations_made=len(made), runs=per * len(rows),
                     runs_made=sum(r["macros"].get("runs_made", per) for r in made), runs_per_evaluation=per,
                     budget_runs=s.max_runs, budget_evaluations=s.max_evals),
@@ -113,7 +114,9 @@ def format_markdown(rec: dict) -> str:
              f"Status: {rec['status']}. Base set {sp['base']}; specimens {rec['settings']['assembly']} / "
              f"{rec['settings']['disc']}, confinements {_mpa(rec['settings']['confinements_MPa'])}; {c['evaluations']} evaluations ({c['evaluations_made']} made now), {c['runs']} runs "
              f"({c['runs_made']} made now) of a budget of {c['budget_runs']}; runs {rec['run_s']:.0f} s "
-             f"({rec['run_s_made']:.0f} s made now), wall {rec['wall_s']:.0f} s, CPU {rec['cpu_s']:.0f} s.", ""]
+             f"({rec['run_s_made']:.0f} s made now), wall {rec['wall_s']:.0f} s, CPU {rec['cpu_s']:.0f} s this session; "
+             f"{len(rec['sessions'])} session(s), in all wall {rec['total']['wall_s']:.0f} s, CPU "
+             f"{rec['total']['cpu_s']:.0f} s.", ""]
     if best is None:
         return "\n".join(lines) + "\n"
     lines += ["## Best set against the targets", "",
@@ -150,8 +153,10 @@ def format_markdown(rec: dict) -> str:
                   "| target | " + " | ".join(sp["free"]) + " |", "|---|" + "---|" * len(sp["free"])]
         for t, row in sens["jacobian"].items():
             lines.append(f"| {t} | " + " | ".join(f"{row[n]:+.2f}" for n in sp["free"]) + " |")
+        rank = (f"; {len(sp['free'])} free parameters, {len(rec['targets'])} targets: at most "
+                f"{len(rec['targets'])} are fixed together" if len(sp["free"]) > len(rec["targets"]) else "")
         lines += ["", f"Uncertainty (the change that moves the fit by the tolerances; J^T J condition "
-                  f"{sens['condition']:.3g}):", "", "| parameter | best | alone | jointly |", "|---|---|---|---|"]
+                  f"{sens['condition']:.3g}{rank}):", "", "| parameter | best | alone | jointly |", "|---|---|---|---|"]
         for n in sp["free"]:
             u = sens["uncertainty"][n]
             rng = lambda iv: "-" if iv is None else f"{iv[0]:.4g} - {iv[1]:.4g}"
