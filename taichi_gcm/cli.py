@@ -3,7 +3,7 @@
     taichi-gcm run uniaxial|triaxial|brazilian [--assembly NAME|FILE] [--params GCM-A1] ...
                    [--checkpoint-every N] [--snapshot-every N]
     taichi-gcm table2 [--sets GCM-A1,...] [--out DIR] [--workers N] [--scheduler ADDRESS]
-    taichi-gcm calibrate [--base GCM-S3] [--free E_c,...] [--E 69] ... [--max-runs N] [--out DIR]
+    taichi-gcm calibrate [--base GCM-S3] [--free E_c,...] [--E 69] ... [--max-runs N] [--out DIR]  (cli_calibrate.py)
     taichi-gcm resume RUN_DIR                (continue from the newest intact checkpoint)
     taichi-gcm cube [--n-side 6] [--steps 2000] [--out DIR]
     taichi-gcm stability [--cases moduli,...] [--size small|large] [--out DIR]
@@ -131,7 +131,8 @@ def build_parser() -> argparse.ArgumentParser:
     t2.add_argument("--cracked-contact", default=DEFAULT_CRACKED_CONTACT, choices=CRACKED_CONTACTS)
     t2.add_argument("--rate", type=_positive(float, "--rate"), default=None)
     t2.add_argument("--brazilian-rate", type=_positive(float, "--brazilian-rate"), default=None)
-    _calibrate_parser(sub)
+    from taichi_gcm.cli_calibrate import add_parser as add_calibrate
+    add_calibrate(sub, _positive)
     st = sub.add_parser("study", help="error against run time over rate, layout, damping, resolution")
     st.add_argument("--out", default="runs/study")
     st.add_argument("--overwrite", action="store_true", help="redo runs whose directory holds a finished run of "
@@ -314,73 +315,11 @@ def _table2(args) -> int:
     return EXIT_OK
 
 
-TARGET_FLAGS = {"E": "--E", "nu": "--nu", "q_u": "--qu", "sigma_t": "--sigma-t", "phi": "--phi", "c": "--c",
-                "q_u/sigma_t": "--ratio"}
-
-
-def _calibrate_parser(sub) -> None:
-    from taichi_gcm.studies.calibrate import CalibrationSettings as S
-    from taichi_gcm.studies.calibrate_space import DEFAULT_FREE, PARAMETERS, TARGETS
-    d = S()
-    cal = sub.add_parser("calibrate", help="micro-parameters from macro targets (calibration.json/md)")
-    cal.add_argument("--out", default="runs/calibrate")
-    cal.add_argument("--overwrite", action="store_true", help="redo runs whose directory holds a finished run of "
-                     "other settings (finished evaluations of the same settings are always reused)")
-    cal.add_argument("--base", default=d.base, help="the set the search starts from and whose other parameters it keeps")
-    cal.add_argument("--free", default=",".join(DEFAULT_FREE), help="free parameters: " + ", ".join(PARAMETERS))
-    cal.add_argument("--bounds", default="", help="NAME=LO:HI,... in file units over the defaults ("
-                     + ", ".join(f"{p.name} {p.lo:g}-{p.hi:g}" for p in PARAMETERS.values()) + ")")
-    for label, flag in TARGET_FLAGS.items():
-        t = TARGETS[label]
-        cal.add_argument(flag, dest=f"target_{label}", default="off" if flag == "--ratio" else f"{t.value:g}",
-                         metavar="VALUE[:TOL]", help=f"target {label} [{t.unit or '-'}] or off (tolerance {t.tolerance:g})")
-    cal.add_argument("--assembly", default=d.assembly, help="cylinder of every evaluation")
-    cal.add_argument("--disc", default=d.disc, help="Brazilian disc of every evaluation")
-    cal.add_argument("--confinements", default="10,40", help="triaxial confinements, MPa ('' for none)")
-    cal.add_argument("--rate", type=_positive(float, "--rate"), default=d.rate)
-    cal.add_argument("--brazilian-rate", type=_positive(float, "--brazilian-rate"), default=d.brazilian_rate)
-    cal.add_argument("--stop-fraction", type=float, default=d.stop_fraction, help="stop below this fraction of peak")
-    cal.add_argument("--max-steps", type=_positive(int, "--max-steps"), default=None, help="step cap per run")
-    cal.add_argument("--layout", default=d.layout)
-    cal.add_argument("--cracked-contact", default=d.cracked_contact, choices=CRACKED_CONTACTS)
-    cal.add_argument("--max-runs", type=_positive(int, "--max-runs"), default=d.max_runs,
-                     help="lab-test runs at most, reused ones and the sensitivity included")
-    cal.add_argument("--initial", type=int, default=0, help="Latin-hypercube points before the local search")
-    cal.add_argument("--step", type=_positive(float, "--step"), default=d.step,
-                     help="finite-difference step, a fraction of each bound range")
-    cal.add_argument("--seed", type=int, default=0)
-    cal.add_argument("--no-sensitivity", action="store_true", help="no sensitivity at the best point")
-    cal.add_argument("--verify", action="append", default=[], help="run the best set on CYLINDER[,DISC], e.g. "
-                     "coarse (repeat for several)")
-    cal.add_argument("--verify-confinements", default=None, help="triaxials of --verify, MPa (default the "
-                     "calibration's, or 10,40 if it has none)")
-    cal.add_argument("--workers", type=_positive(int, "--workers"), default=1)
-    cal.add_argument("--threads", type=_positive(int, "--threads"), default=None, help="Taichi threads per run")
-    cal.add_argument("--scheduler", default=None, help="Dask scheduler address (tcp://host:8786)")
-
-
 def _calibrate(args) -> int:
+    from taichi_gcm.cli_calibrate import settings_from
     from taichi_gcm.labtests.request import check_out_dir
-    from taichi_gcm.studies.calibrate import CalibrationSettings, run_calibration
-    from taichi_gcm.studies.calibrate_space import parse_bounds, parse_target
-    def mpa(text, flag):
-        try:
-            return tuple(float(c) for c in text.split(",") if c.strip())
-        except ValueError:
-            raise InputError(f"{flag} must be numbers in MPa separated by commas, got {text!r}") from None
-
-    confinements = mpa(args.confinements, "--confinements")
-    verify_confinements = None if args.verify_confinements is None else mpa(args.verify_confinements,
-                                                                             "--verify-confinements")
-    targets = tuple(t for t in (parse_target(label, getattr(args, f"target_{label}")) for label in TARGET_FLAGS) if t)
-    bounds = tuple((n, lo, hi) for n, (lo, hi) in parse_bounds(args.bounds).items())
-    s = CalibrationSettings(base=args.base, free=tuple(n.strip() for n in args.free.split(",") if n.strip()),
-                            bounds=bounds, targets=targets, assembly=args.assembly, disc=args.disc,
-                            confinements_MPa=confinements, rate=args.rate, brazilian_rate=args.brazilian_rate,
-                            stop_fraction=args.stop_fraction, layout=args.layout, cracked_contact=args.cracked_contact,
-                            max_runs=args.max_runs, initial=args.initial, step=args.step, seed=args.seed,
-                            sensitivity=not args.no_sensitivity, verify=tuple(args.verify), max_steps=args.max_steps,
-                            verify_confinements=verify_confinements)
+    from taichi_gcm.studies.calibrate import run_calibration
+    s = settings_from(args)
     out = check_out_dir(_out_dir(args.out))
     run_calibration(s, out, workers=args.workers, scheduler=args.scheduler, threads=args.threads,
                     overwrite=args.overwrite)
