@@ -1,6 +1,7 @@
 """A lab test with the energy budget and adaptive loading (one tiny run): energy.csv and
 result.json carry the budget, which closes to the peak; the platen runs faster than the
-base rate only before the first crack; the share of compression carried across gaps."""
+base rate only before the first crack; the share of compression carried across gaps. Two
+tiny triaxials whose budget closes through the membrane's work (issue 16)."""
 import json
 
 import numpy as np
@@ -57,3 +58,29 @@ def test_compression_across_gaps_is_reported(run):
     # the default "surface" reading pushes only where the surfaces touch (the "bond" reading's
     # share, > 0, is tested on a gapped pair in tests/test_energy.py)
     assert res["cracked_contact"] == "surface" and share == dict(share, at_peak=0.0, max=0.0, end=0.0)
+
+
+# (confinement MPa, membrane, loading steps): at 4x the paper's rate, each is run past where
+# the budget of before (panels with hard edges, no panel or host work) first missed by more
+# than 1%: 9,400 loading steps (following membrane, 10 MPa, just past the peak; -1,800% at the
+# end) and 5,300 (fixed, 40 MPa: a panel between particles gave one of them the energy of
+# its whole overlap at each slide onto it, before the peak; -96%)
+TRIAXIALS = [("10", "follow", 10_000), ("40", "fixed", 7_000)]
+
+
+@pytest.mark.parametrize("confinement, membrane, steps", TRIAXIALS)
+def test_triaxial_budget_closes_with_the_membrane_work(tmp_path, tiny, confinement, membrane, steps):
+    out = tmp_path / "run"
+    assert main(["run", "triaxial", "--assembly", "tiny", "--confinement", confinement, "--membrane", membrane,
+                 "--rate", str(RATE), "--max-steps", str(steps), "--iso-settle", "inf", "--energy", "--no-render",
+                 "--no-progress", "--threads", "1", "--out", str(out)]) == 0
+    e = np.genfromtxt(out / "energy.csv", delimiter=",", names=True)
+    assert e.dtype.names == ENERGY_COLUMNS
+    work = e["boundary_work_J"] + e["panel_edge_work_J"] + e["wall_host_work_J"] + e["mass_scaling_J"]
+    late = work > 0.01 * work[-1]
+    assert np.nanmax(np.abs(e["residual"][late])) < 0.01
+    # the panels' edge bands let a particle onto a panel with its travel: their work is a few
+    # per cent of the platens' (with hard edges, up to 17 times it)
+    assert abs(e["panel_edge_work_J"][-1]) < 0.05 * e["boundary_work_J"][-1]
+    # a following membrane's panels are moved by the host at every record, a fixed one's never
+    assert (e["wall_host_work_J"][-1] != 0.0) == (membrane == "follow")
