@@ -35,7 +35,7 @@ import taichi as ti
 
 from taichi_gcm.engine import schema as S
 from taichi_gcm.engine.fields import STORAGES, f64, nd_f, nd_f2, nd_i, nd_i2, nd_v3_2, vec2
-from taichi_gcm.engine.kernels import last_step_edge_work, touch
+from taichi_gcm.engine.walls import last_step_edge_work, touch
 from taichi_gcm.engine.laws import spring_energy, unbonded_stiffness, wall_contact
 
 # columns of the per-particle output of the stored-energy kernel: elastic energy [J] of
