@@ -167,7 +167,7 @@ def _run_campaign(settings, out, workers, scheduler, log, overwrite) -> dict:
 
 
 def _iso_settle(res: dict) -> float:
-    """The isotropic stage's creep tolerance a triaxial result ran with: null (infinite) or
+    """The isotropic stage's creep tolerance a confined test's result ran with: null (infinite) or
     absent (a run from before the tolerance existed) is the force tolerance alone, inf."""
     value = res.get("load_settings", {}).get("iso_settle")
     return math.inf if value is None else float(value)
@@ -178,6 +178,7 @@ def finished_result(req: RunRequest, run_dir) -> dict | None:
     of this very request (same test, set, assembly, confinement, layout, rate, damping;
     a run the strain cap stopped counts only if its cap was at least the request's);
     None otherwise, so a restarted campaign redoes only what is missing."""
+    from taichi_gcm.labtests import lab_test
     from taichi_gcm.labtests.loading import LoadSettings
     load = LoadSettings(rate=req.rate, max_strain=req.max_strain)
     path = Path(run_dir) / "result.json"
@@ -192,7 +193,7 @@ def finished_result(req: RunRequest, run_dir) -> dict | None:
             and res.get("cracked_contact", "bond") == req.cracked_contact
             and res.get("load_settings", {}).get("membrane", "fixed") == req.membrane
             and res.get("rate_control", "fixed") == req.rate_control
-            and (req.test != "triaxial" or _iso_settle(res) == req.iso_settle)
+            and (not lab_test(req.test).membrane or _iso_settle(res) == req.iso_settle)
             and math.isclose(res.get("confinement_MPa", -1.0), req.confinement_MPa, abs_tol=1e-9)
             and math.isclose(res.get("rate_m_per_step", -1.0), rate, rel_tol=1e-9)
             and math.isclose(res.get("alpha", -1.0), req.alpha, rel_tol=1e-12))
