@@ -383,8 +383,10 @@ def _run_calibration(s, space, out, workers, scheduler, threads, log, overwrite,
 
     def write():
         record.update(report.summary(evals, s, space), wall_s=time.time() - t0, cpu_s=_cpu_s() - cpu0)
+        verified = sum(v["macros"].get("runs_made", 0) for v in record.get("verify") or [] if not v["reused"])
         now = dict(started_utc=started, command=record["command"], wall_s=record["wall_s"], cpu_s=record["cpu_s"],
-                   evaluations_made=record["counts"]["evaluations_made"], runs_made=record["counts"]["runs_made"])
+                   evaluations_made=record["counts"]["evaluations_made"],
+                   runs_made=record["counts"]["runs_made"] + verified)
         record["sessions"] = [*sessions, now]
         record["total"] = {k: sum(x[k] for x in record["sessions"]) for k in ("wall_s", "cpu_s", "runs_made")}
         write_json(out / "calibration.json", record)
