@@ -89,9 +89,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--rate-control", default="fixed", choices=("fixed", "adaptive"),
                      help="fixed: the platen at --rate throughout (default); adaptive: up to 8x --rate while the "
                      "specimen is quiet and balanced, --rate from its first crack on (docs/performance.md)")
-    run.add_argument("--iso-settle", type=float, default=0.02,
-                     help="triaxial isotropic stage: it ends once the platens and panels creep slower than this "
-                     "fraction of the loading's axial strain rate (default 0.02; inf: on the force tolerance alone)")
+    run.add_argument("--iso-settle", type=float, default=float("inf"),
+                     help="triaxial isotropic stage: it also waits until the platens and panels creep slower than "
+                     "this fraction of the loading's axial strain rate (e.g. 0.02; default inf: the force tolerance "
+                     "alone; docs/performance.md)")
     run.add_argument("--energy", action="store_true",
                      help="keep the energy budget (boundary work, strain, kinetic, damping, friction, released): "
                      "energy.csv, result.json energy, the residual in history.csv (costs ~5-10%% per step)")

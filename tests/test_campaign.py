@@ -113,23 +113,22 @@ def test_strain_caps_default_per_test_and_a_shorter_capped_run_is_redone(tmp_pat
     for status, cap, reused in [("strain cap", 0.02, False), ("strain cap", 0.06, True),
                                 ("strain cap", 0.08, True), ("post-peak", 0.02, True)]:
         (tmp_path / "result.json").write_text(json.dumps(dict(base, status=status,
-                                                              load_settings=dict(max_strain=cap, membrane="follow", iso_settle=0.02))))
+                                                              load_settings=dict(max_strain=cap, membrane="follow"))))
         assert (finished_result(req, tmp_path) is not None) == reused, (status, cap)
     (tmp_path / "result.json").write_text(json.dumps(dict(base, status="strain cap",
                                                           load_settings=dict(max_strain=0.02, membrane="follow",
-                                                                             iso_settle=0.02))))
+                                                                             iso_settle=None))))
     assert finished_result(replace(req, max_strain=0.02), tmp_path) is not None
     # other model or loading choices are other runs: a fixed membrane (or a run from before
     # the membrane followed), the other cracked contact, adaptive loading, an isotropic stage
-    # that ended on the force tolerance alone (a run from before iso_settle, or inf)
+    # that also waited for the creep to stop (iso_settle; null or absent: inf, the default)
     assert req.cracked_contact == "surface"
-    follow = dict(max_strain=0.06, membrane="follow", iso_settle=0.02)
-    for other in (dict(load_settings=dict(max_strain=0.06, iso_settle=0.02)),
+    follow = dict(max_strain=0.06, membrane="follow", iso_settle=None)
+    for other in (dict(load_settings=dict(max_strain=0.06)),
                   dict(load_settings=dict(follow, membrane="fixed")),
                   dict(load_settings=follow, cracked_contact="bond"),
                   dict(load_settings=follow, rate_control="adaptive"),
-                  dict(load_settings=dict(max_strain=0.06, membrane="follow")),
-                  dict(load_settings=dict(follow, iso_settle=None))):
+                  dict(load_settings=dict(follow, iso_settle=0.02))):
         (tmp_path / "result.json").write_text(json.dumps(dict(base, status="post-peak", **other)))
         assert finished_result(req, tmp_path) is None, other
 

@@ -68,7 +68,7 @@ class Driver:
         self.ref_x = scene.model.host["x0"]
         self.ref_panels = None
         self.iso_window = None                   # (ISO_WINDOW, groups) last group stresses / target
-        self.iso_track = None                    # (ISO_WINDOW + 1, 2) last platen gaps, mean panel positions [m]
+        self.iso_track = None                    # (ISO_WINDOW + 1, 1 + panels) last platen gaps, panel positions [m]
         self.peak = 0.0
         self.iso_steps = 0
         self.ok_records = 0
@@ -316,20 +316,24 @@ class Driver:
         self.phase = "load-start"
 
     def _iso_creep(self) -> float:
-        """How fast the specimen still creeps under the confinement: the platen gap's and
-        the membrane panels' mean travel over the last ISO_WINDOW records, as an axial and a
-        lateral strain per step, the larger over the loading's axial strain rate (inf until
-        the window is full). Call once per isotropic record: it keeps the window."""
+        """How fast the specimen still creeps under the confinement: the platen gap's travel
+        and the membrane panels' median travel over the last ISO_WINDOW records, as an axial
+        and a lateral strain per step, the larger over the loading's axial strain rate (inf
+        until the window is full). The median, not the mean: a panel with no particle in
+        front of it runs inwards at its speed limit for as long as that lasts (tiny, soft
+        material) and says nothing about the specimen. Call once per isotropic record: it
+        keeps the window (the gap, then each panel's position along its normal)."""
         st, sc = self.sv.state, self.sc
         w = st.wall_positions()
-        inward = float(np.mean(np.einsum("ij,ij->i", w[sc.membrane], sc.model.host["wall_n"][sc.membrane])))
-        now = np.array([[self._gap(), inward]])
+        inward = np.einsum("ij,ij->i", w[sc.membrane], sc.model.host["wall_n"][sc.membrane])
+        now = np.concatenate([[self._gap()], inward])[None, :]
         self.iso_track = now if self.iso_track is None else np.vstack([self.iso_track, now])[-(self.ISO_WINDOW + 1):]
         if len(self.iso_track) <= self.ISO_WINDOW:
             return math.inf
         steps = self.ISO_WINDOW * self.ld.record_every
-        axial = abs(self.iso_track[-1, 0] - self.iso_track[0, 0]) / (steps * sc.height0)
-        lateral = abs(self.iso_track[-1, 1] - self.iso_track[0, 1]) / (steps * self.radius)
+        travel = self.iso_track[-1] - self.iso_track[0]
+        axial = abs(travel[0]) / (steps * sc.height0)
+        lateral = abs(float(np.median(travel[1:]))) / (steps * self.radius)
         return max(axial, lateral) / (self.rate / sc.height0)
 
     def load_start(self):

@@ -39,8 +39,10 @@ class LoadSettings:
                     membrane met its force tolerance while the specimen still crept inwards:
                     on `small` at 10 MPa the panels moved inwards by a lateral strain of
                     1.2e-4 over the first 5,000 loading steps, half the Poisson expansion of
-                    the first 0.2% of axial strain (inf: the force tolerance alone, the
-                    protocol before; tests/test_same_bits.py runs it)
+                    the first 0.2% of axial strain (measured with the hard panel edges of
+                    before; with the edge bands a later lateral transient of the panels is
+                    left: docs/performance.md). Default inf, the force tolerance alone (the
+                    protocol of every run so far); 0.02 is the measured choice to try
     iso_max_steps : cap of the isotropic phase
     max_rate_multiple : rates above this multiple of the paper's are refused: the error-
                     against-run-time study (docs/study.md) finds x8 within 2% and results that
@@ -64,7 +66,7 @@ class LoadSettings:
     record_every: int = 100
     servo_gain: float = 0.3
     iso_tolerance: float = 0.02
-    iso_settle: float = 0.02
+    iso_settle: float = math.inf
     iso_max_steps: int = 200_000
     max_rate_multiple: float = 20.0
     membrane: str = "follow"

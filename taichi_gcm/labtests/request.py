@@ -42,7 +42,7 @@ class RunRequest:
     membrane: str = "follow"               # loading.MEMBRANES: a membrane that follows the specimen, or fixed
     rate_control: str = "fixed"            # loading.RATE_CONTROLS
     energy: bool = False                   # the energy budget (engine/energy.py): energy.csv, result.json
-    iso_settle: float = 0.02               # LoadSettings.iso_settle: the isotropic stage waits for the creep to stop
+    iso_settle: float = math.inf           # LoadSettings.iso_settle (inf: the force tolerance alone)
 
     def load_settings(self) -> LoadSettings:
         return LoadSettings(rate=self.rate, confinement=self.confinement_MPa * 1e6, stop_fraction=self.stop_fraction,
