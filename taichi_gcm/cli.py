@@ -344,12 +344,18 @@ def _study(args) -> int:
     check_study(s)                                          # every run's inputs, before --out is made
     check_out_dir(_out_dir(args.out))
     study = run_study(s, _out_dir(args.out), overwrite=args.overwrite)
+    return _study_written(study, args.out)
+
+
+def _study_written(study: dict, out) -> int:
+    """study.png beside the study.json and study.md in ``out`` (where the render layer is
+    installed); study.md to stdout."""
     try:
         from taichi_gcm.render.study_plot import plot_study
-        plot_study(study, Path(args.out) / "study.png")
+        plot_study(study, Path(out) / "study.png")
     except ImportError:                                      # pragma: no cover
         pass
-    print((Path(args.out) / "study.md").read_text())
+    print((Path(out) / "study.md").read_text())
     return EXIT_OK
 
 
@@ -363,13 +369,7 @@ def _study_redraw(args) -> int:
         study = reanalyse(source, _out_dir(args.out))
     except (ValueError, KeyError, TypeError) as exc:
         raise InputError(f"--redraw: {source} is not a study.json ({type(exc).__name__}: {exc})") from None
-    try:
-        from taichi_gcm.render.study_plot import plot_study
-        plot_study(study, Path(args.out) / "study.png")
-    except ImportError:                                      # pragma: no cover
-        pass
-    print((Path(args.out) / "study.md").read_text())
-    return EXIT_OK
+    return _study_written(study, args.out)
 
 
 def _study_overrides(s, args):
