@@ -167,6 +167,7 @@ FILES = {
     "p-empty.toml": b"",
     "p-not-table.toml": b"GCM = 3\n",
     "p-ok.toml": params(),
+    "p-dotted-name.toml": toml("MY-SET.4", A1),     # [MY-SET.4]: TOML's table MY-SET holding a table '4'
     # assembly files
     "garbage.npz": b"\x00garbage" * 50,
     "zero-bytes.npz": b"",
@@ -372,6 +373,8 @@ PARAMS_CASES = {
     "mu-nan": ("p-nan.toml", "MY-SET", "mu must be finite, got nan"),
     "empty-file": ("p-empty.toml", "MY-SET", "the file is empty"),
     "not-a-table": ("p-not-table.toml", "GCM", "[GCM] must be a table, got int"),
+    "dotted-set-name": ("p-dotted-name.toml", "MY-SET",
+                        "[MY-SET.4] is read as a table '4' inside [MY-SET]: TOML splits table names at dots"),
     "unknown-set": ("p-ok.toml", "NOPE", "no parameter set 'NOPE'; it has MY-SET"),
 }
 

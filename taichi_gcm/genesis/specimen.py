@@ -185,7 +185,10 @@ def _read_toml(path) -> tuple[Path, dict]:
         raise InputError(f"{path}: invalid TOML: {exc}") from None
 
 
-def _unknown(path, where, key, known):
+def _unknown(path, where, key, known, value=None):
+    if isinstance(value, dict):      # [a.b] or a dotted key: TOML nests a table 'b' in 'a'
+        return InputError(f"{path}: [{where}.{key}] is read as a table {key!r} inside [{where}]: TOML splits "
+                          f"table names at dots; quote the name, [\"{where}.{key}\"], or use no dot")
     hint = difflib.get_close_matches(key, known, n=1)
     tip = f"; did you mean {hint[0]!r}?" if hint else f"; known keys: {', '.join(known)}"
     return InputError(f"{path}: [{where}] unknown key {key!r}{tip}")
@@ -231,7 +234,7 @@ def _table(path, data, where, keys, required):
         raise InputError(f"{path}: [{where}] must be a table, got {type(data).__name__}")
     for key in data:
         if key not in keys:
-            raise _unknown(path, where, key, list(keys))
+            raise _unknown(path, where, key, list(keys), data[key])
     for key in required:
         if key not in data:
             raise InputError(f"{path}: [{where}] missing key {key!r}")
