@@ -5,6 +5,7 @@
     taichi-gcm table2 [--sets GCM-A1,...] [--out DIR] [--workers N] [--scheduler ADDRESS]
     taichi-gcm calibrate [--base GCM-S3] [--free E_c,...] [--E 69] ... [--max-runs N] [--out DIR]  (cli_calibrate.py)
     taichi-gcm resume RUN_DIR                (continue from the newest intact checkpoint)
+    taichi-gcm envelope RUN_DIR... [--json F] [--plot F.png]   (cli_envelope.py)
     taichi-gcm cube [--n-side 6] [--steps 2000] [--out DIR]
     taichi-gcm stability [--cases moduli,...] [--size small|large] [--out DIR]
     taichi-gcm genesis [NAME|FILE.toml|FILE.npz] [--seed N] [--no-cache] [--out FILE.npz]
@@ -134,6 +135,8 @@ def build_parser() -> argparse.ArgumentParser:
     t2.add_argument("--brazilian-rate", type=_positive(float, "--brazilian-rate"), default=None)
     from taichi_gcm.cli_calibrate import add_parser as add_calibrate
     add_calibrate(sub, _positive)
+    from taichi_gcm.cli_envelope import add_parser as add_envelope
+    add_envelope(sub)
     st = sub.add_parser("study", help="error against run time over rate, layout, damping, resolution")
     st.add_argument("--out", default="runs/study")
     st.add_argument("--overwrite", action="store_true", help="redo runs whose directory holds a finished run of "
@@ -183,7 +186,7 @@ def main(argv=None) -> int:
     try:
         args = build_parser().parse_args(argv)
         if args.command is None:
-            raise InputError("give a command: run, resume, table2, calibrate, study, stability, cube, genesis or render "
+            raise InputError("give a command: run, resume, table2, calibrate, envelope, study, stability, cube, genesis or render "
                              "(taichi-gcm --help lists them)")
         if args.command == "genesis":
             from taichi_gcm.genesis.pipeline import run_genesis_cli
@@ -196,6 +199,9 @@ def main(argv=None) -> int:
             return _study(args)
         if args.command == "calibrate":
             return _calibrate(args)
+        if args.command == "envelope":
+            from taichi_gcm.cli_envelope import run as envelope
+            return envelope(args)
         if args.command == "stability":
             return _stability(args)
         if args.command == "resume":
