@@ -73,8 +73,13 @@ def hoek_brown(sigma3, sigma1) -> dict:
     return dict(sigma_ci=sci, m_i=float(slope / sci), r2=r2)
 
 
+def _kind(r):
+    from taichi_gcm.labtests import lab_test
+    return lab_test(r["test"])
+
+
 def _check_same(rows) -> dict:
-    cylinders = [r for r in rows if r["test"] != "brazilian"]
+    cylinders = [r for r in rows if _kind(r).envelope]
     shared = {}
     for key, among in [(k, rows) for k in SAME] + [("assembly", cylinders)]:
         groups: dict[str, list[str]] = {}
@@ -84,7 +89,7 @@ def _check_same(rows) -> dict:
             which = "; ".join(f"{v!r} in {len(d)} run(s), e.g. {d[0]}" for v, d in groups.items())
             raise InputError(f"the runs are not one material and specimen: their {key} differ ({which})")
         shared[key] = among[0].get(key) if among else None
-    shared["disc"] = next((r.get("assembly") for r in rows if r["test"] == "brazilian"), None)
+    shared["disc"] = next((r.get("assembly") for r in rows if not _kind(r).envelope), None)
     return shared
 
 
@@ -96,10 +101,11 @@ def envelope(rows: list[dict]) -> dict:
     shared = _check_same(rows)
     points, no_peak, brazilian = [], [], []
     for r in rows:
-        if r["test"] == "brazilian":
+        kind = _kind(r)
+        if not kind.envelope:                       # a tensile strength (the Brazilian)
             brazilian.append(r)
             continue
-        s3 = float(r.get("confinement_MPa") or 0.0) if r["test"] == "triaxial" else 0.0
+        s3 = float(r.get("confinement_MPa") or 0.0) if kind.membrane else 0.0
         point = dict(run=r["_dir"], test=r["test"], sigma3_MPa=s3, sigma1_MPa=float(r["peak_MPa"]),
                      strain_at_peak=r.get("strain_at_peak"), E_GPa=r.get("E_GPa"), nu=r.get("nu"),
                      status=r.get("status"))
@@ -119,9 +125,9 @@ def envelope(rows: list[dict]) -> dict:
         out["largest_interval_rise_deg"] = float(rise)
         out["hoek_brown"] = hoek_brown(s3, s1)
     if brazilian:
-        st = float(np.mean([b["sigma_t_MPa"] for b in brazilian]))
+        st = float(np.mean([b[_kind(b).strength_key] for b in brazilian]))
         out["sigma_t_MPa"] = st
-        uni = [p["sigma1_MPa"] for p in points if p["test"] == "uniaxial"]
+        uni = [p["sigma1_MPa"] for p in points if p["sigma3_MPa"] == 0]
         if uni:
             out["qu_over_sigma_t"] = float(np.mean(uni)) / st
     return out
