@@ -59,16 +59,6 @@ def request(test: str, assembly: str, confinement: float, params: str, path: str
                       rate=LAB_TESTS[test].rate * fast["rate_multiple"], rate_control=fast["rate_control"])
 
 
-def run_or_reuse(req, run_dir: Path) -> dict:
-    """A finished run of this very request in ``run_dir`` (a restarted call), or a new run."""
-    from taichi_gcm.labtests.request import run_request
-    from taichi_gcm.studies.campaign import finished_result
-    done = finished_result(req, run_dir)
-    if done is not None:
-        return done
-    return run_request(req, run_dir, overwrite=True)
-
-
 def measured(res: dict) -> dict:
     """The quantities the bounds are on, from a result.json."""
     out = {k: res.get(k) for k in ("E_GPa", "nu", "peak_MPa", "sigma_t_MPa", "strain_at_peak")}
@@ -108,16 +98,17 @@ def table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def run(cases, paths, out: Path, params: str, log=print) -> list[dict]:
+def run(cases, paths, out: Path, params: str, log=print, overwrite: bool = False) -> list[dict]:
+    from taichi_gcm.studies.campaign import run_or_reuse
     rows = []
     for case in cases:
         test, assembly, confinement = parse_case(case)
         tag = case.replace(":", "-")
-        ref = measured(run_or_reuse(request(test, assembly, confinement, params, None), out / f"{tag}-reference"))
+        ref = measured(run_or_reuse(request(test, assembly, confinement, params, None), out / f"{tag}-reference", overwrite))
         rows.append(dict(case=case, path="reference", **ref, steps_ratio=1.0, wall_ratio=1.0))
         log(f"{case} reference: {ref['steps']:,} steps, {ref['wall_s']:.0f} s")
         for path in paths:
-            fast = measured(run_or_reuse(request(test, assembly, confinement, params, path), out / f"{tag}-{path}"))
+            fast = measured(run_or_reuse(request(test, assembly, confinement, params, path), out / f"{tag}-{path}", overwrite))
             row = dict(case=case, path=path, **fast, steps_ratio=fast["steps"] / ref["steps"],
                        wall_ratio=fast["wall_s"] / ref["wall_s"], errors=errors(test, ref, fast))
             rows.append(row)
@@ -136,6 +127,8 @@ def main(argv=None) -> int:
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--out", default="runs/time_to_answer", help="run directories (reused when restarted)")
     ap.add_argument("--json", default=None, help="also write the rows here")
+    ap.add_argument("--overwrite", action="store_true", help="redo runs whose directory holds a finished run of "
+                    "other settings (refused otherwise; finished runs of the same settings are reused)")
     a = ap.parse_args(argv)
     cases = a.cases or (QUICK_CASES if a.quick else CASES)
     for c in cases:
@@ -144,7 +137,7 @@ def main(argv=None) -> int:
     init("cpu", threads=a.threads)
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
-    rows = run(cases, a.fast, out, a.params, log=lambda m: print(m, file=sys.stderr, flush=True))
+    rows = run(cases, a.fast, out, a.params, log=lambda m: print(m, file=sys.stderr, flush=True), overwrite=a.overwrite)
     print(table(rows))
     if a.json:
         Path(a.json).write_text(json.dumps(dict(threads=a.threads, params=a.params, rows=rows), indent=1))

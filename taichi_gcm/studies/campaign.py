@@ -225,6 +225,13 @@ def execute_runs(runs, dirs, workers, scheduler, threads, log, overwrite=False, 
     return [done[i] for i in range(len(runs))]
 
 
+def run_or_reuse(req: RunRequest, run_dir, overwrite: bool = False, log=lambda *_: None) -> dict:
+    """One request into ``run_dir`` in this process: a finished run of this very request
+    there (a restarted study or benchmark) is reused with its own wall time; a finished run
+    of other settings is refused unless ``overwrite`` (``execute_runs`` of one run)."""
+    return execute_runs([req], [str(run_dir)], 1, None, None, log, overwrite)[0]
+
+
 def _execute_all(runs, dirs, workers, scheduler, threads, log, cmd=None):
     if not runs:
         return []

@@ -17,11 +17,11 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from taichi_gcm.studies.campaign import PAPER_TABLE2
+from taichi_gcm.studies.campaign import PAPER_TABLE2, run_or_reuse
 from taichi_gcm.labtests import BRAZILIAN, UNIAXIAL
 from taichi_gcm.labtests.loading import ADAPTIVE, FIXED
-from taichi_gcm.labtests.request import RunRequest, run_request
-from taichi_gcm.rundir import check_campaign_dir, locked, stale_results
+from taichi_gcm.labtests.request import RunRequest
+from taichi_gcm.rundir import check_campaign_dir, locked
 from taichi_gcm.studies.study_report import analyse, paper_values, write_study
 
 
@@ -97,23 +97,11 @@ def _measure(s: StudySettings, setting: dict, out: Path, overwrite: bool = False
     tag = (f"{setting['assembly']}-{setting['layout']}-r{setting['rate']:g}-a{setting['alpha']:g}"
            + ("" if control == FIXED else f"-{control}"))       # a fixed-rate run keeps its directory
     uni_req, bra_req = _requests(s, setting)
-    uni = _run_or_reuse(uni_req, out / f"uni-{tag}", overwrite)
-    bra = _run_or_reuse(bra_req, out / f"bra-{tag}", overwrite)
+    uni = run_or_reuse(uni_req, out / f"uni-{tag}", overwrite)
+    bra = run_or_reuse(bra_req, out / f"bra-{tag}", overwrite)
     return dict(supported=True, E_GPa=uni.get("E_GPa"), nu=uni.get("nu"), qu_MPa=uni["peak_MPa"],
                 sigma_t_MPa=bra["sigma_t_MPa"], wall_s=uni["wall_s"] + bra["wall_s"],
                 steps=uni["steps"] + bra["steps"])
-
-
-def _run_or_reuse(req: RunRequest, run_dir: Path, overwrite: bool = False) -> dict:
-    """A finished run of this very request already in ``run_dir`` (a restarted study) is
-    reused with its own wall time; otherwise the run is made (replacing an unfinished
-    one; a finished run of other settings only with ``overwrite``)."""
-    from taichi_gcm.studies.campaign import finished_result
-    reused = finished_result(req, run_dir)
-    if reused is not None:
-        return reused
-    stale_results([run_dir], overwrite)
-    return run_request(req, run_dir, overwrite=True)
 
 
 def run_study(s: StudySettings, out_dir, log=print, overwrite: bool = False) -> dict:
