@@ -158,8 +158,11 @@ def format_markdown(env: dict) -> str:
             f"{a:g}-{b:g} MPa {_f(i['phi_deg'], '.1f')}°" for i in env["intervals"] for a, b in [i["sigma3_MPa"]])
             + (f" (convex: an interval angle rises by {env['largest_interval_rise_deg']:.1f}°)" if env["convex"]
                else " (not convex)"))
-        lines.append(f"Hoek-Brown (intact): σci {_f(hb['sigma_ci'], '.1f')} MPa, m_i {_f(hb['m_i'], '.1f')}, "
-                     f"R² {_f(hb['r2'], '.3f')}")
+        if math.isnan(hb["sigma_ci"]):
+            lines.append("Hoek-Brown (intact): no curve fits ((σ1 - σ3)² against σ3 has no positive intercept "
+                         "and slope)")
+        else:
+            lines.append(f"Hoek-Brown (intact): σci {hb['sigma_ci']:.1f} MPa, m_i {hb['m_i']:.1f}, R² {hb['r2']:.3f}")
     else:
         lines.append("No envelope: peaks at fewer than two confinements.")
     if "sigma_t_MPa" in env:
