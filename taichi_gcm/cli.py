@@ -119,6 +119,10 @@ def build_parser() -> argparse.ArgumentParser:
     res.add_argument("--arch", default="cpu", choices=("cpu", "cuda", "gpu"))
     res.add_argument("--no-progress", action="store_true", help="no progress line on stderr")
     res.add_argument("--no-render", action="store_true", help="skip crack_map.png and crack_map_peak.png")
+    res.add_argument("--stop-fraction", type=float, default=None, help="stop below this fraction of the peak "
+                     "instead of the run's own (only where the run ends changes; resume.log records it)")
+    res.add_argument("--max-strain", type=_positive(float, "--max-strain"), default=None, help="a new strain cap")
+    res.add_argument("--max-steps", type=_positive(int, "--max-steps"), default=None, help="a new step cap")
     t2 = sub.add_parser("table2", help="the Table 2 campaign: uniaxial, triaxial set and Brazilian per set")
     t2.add_argument("--sets", default="GCM-A1,GCM-A2,GCM-B1,GCM-B2,GCM-A3")
     t2.add_argument("--out", default="runs/table2")
@@ -275,7 +279,9 @@ def _resume(args) -> int:
         from taichi_gcm.engine.backend import init
         init(arch=args.arch, threads=args.threads)
         result = resume_run(out, progress=not args.no_progress,
-                            say=lambda line: print(f"taichi-gcm: {line}", file=sys.stderr))
+                            say=lambda line: print(f"taichi-gcm: {line}", file=sys.stderr),
+                            stop=dict(stop_fraction=args.stop_fraction, max_strain=args.max_strain,
+                                      max_steps=args.max_steps))
     return _report(args, out, result, f"{result['test']} {result['params']}")
 
 

@@ -224,3 +224,23 @@ def test_every_piece_of_run_state_is_checkpointed_or_derived(tiny):
                "rate", "follows", "gauge", "adaptive", "energy",
                "logs"}                    # their rows are stored as driver/<name>_rows
     assert set(vars(driver)) == derived | set(Driver.SCALARS) | set(Driver.ARRAYS)
+
+
+def test_resume_with_a_new_stop_fraction_ends_where_a_run_with_it_ends(tmp_path, assembly_cache):
+    """`resume --stop-fraction 0.9` from a run started with 0.7: the same files as a run made
+    with 0.9 from the start (the stop rule changes where the run ends, no step before it)."""
+    run = ["run", "uniaxial", "--assembly", "tiny", "--rate", "4e-8", "--record-every", "50",
+           "--no-render", "--no-progress"]
+    ref70, ref90 = tmp_path / "ref70", tmp_path / "ref90"
+    assert main([*run, "--checkpoint-every", "200", "--out", str(ref70)]) == 0
+    assert main([*run, "--stop-fraction", "0.9", "--out", str(ref90)]) == 0
+    steps70, steps90 = (result_without_wall_time(d)["steps"] for d in (ref70, ref90))
+    assert steps90 < steps70                                  # 0.9 stops earlier: the test can fail
+    newest = C.checkpoint_files(ref70 / "checkpoints")[0][0]
+    assert newest < steps90, "no checkpoint before the earlier stop"
+    cont = tmp_path / "cont"
+    copy_checkpoints(ref70, cont)
+    assert main(["resume", str(cont), "--stop-fraction", "1.5", "--no-render", "--no-progress"]) != 0
+    assert main(["resume", str(cont), "--stop-fraction", "0.9", "--no-render", "--no-progress"]) == 0
+    assert "stop rule stop_fraction 0.7 -> 0.9" in (cont / "checkpoints" / "resume.log").read_text()
+    assert_same_run(ref90, cont)

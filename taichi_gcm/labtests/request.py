@@ -296,19 +296,28 @@ def check_resume_dir(run_dir) -> Path:
     return run_dir
 
 
-def resume_run(run_dir, progress: bool = False, say=None) -> dict:
+STOP_RULES = ("stop_fraction", "max_strain", "max_steps")     # what a resume may change: where the run ends
+
+
+def resume_run(run_dir, progress: bool = False, say=None, stop: dict | None = None) -> dict:
     """Continue a run from its newest intact checkpoint (``_resume_run``), holding the
     run directory's lock: refused while another process writes it."""
     check_resume_dir(run_dir)                            # a missing directory is not made by the lock
     with locked(run_dir, note="resume"):
-        return _resume_run(run_dir, progress, say)
+        return _resume_run(run_dir, progress, say, stop)
 
 
-def _resume_run(run_dir, progress: bool = False, say=None) -> dict:
+def _resume_run(run_dir, progress: bool = False, say=None, stop: dict | None = None) -> dict:
     """Continue a run from the newest intact checkpoint in ``run_dir/checkpoints`` (an
     older one when the newest is truncated or corrupt). The continued run writes the
     same history.csv, cracks.csv and result.json (but wall time) as an uninterrupted
-    one. ``say`` receives notes (which checkpoint, which were skipped and why)."""
+    one. ``say`` receives notes (which checkpoint, which were skipped and why).
+    ``stop``: new values of the stop rules (``STOP_RULES``; e.g. stop at 90 % of the peak
+    instead of 70 %): they change only where the run ends, never a step before it; the
+    change is in resume.log and in result.json's load settings."""
+    stop = {k: v for k, v in (stop or {}).items() if v is not None}
+    if set(stop) - set(STOP_RULES):
+        raise InputError(f"a resume may change only {', '.join(STOP_RULES)}, not {', '.join(set(stop) - set(STOP_RULES))}")
     from taichi_gcm.labtests.checkpoint import CKPT_DIR, CheckpointError, Checkpointer, check_model, clear, load_latest
     run_dir = check_resume_dir(run_dir)
     # read and check everything before the run directory is touched or a note printed:
@@ -318,6 +327,8 @@ def _resume_run(run_dir, progress: bool = False, say=None) -> dict:
         r = ckpt.meta["recipe"]
         material = Material(**r["material"])
         settings = SceneSettings(**r["scene"])
+        changed = {k: (r["load"].get(k), v) for k, v in stop.items() if r["load"].get(k) != v}
+        r["load"].update(stop)
         load = LoadSettings(**r["load"])
         load.validate(r["test"], r["geometry"])
         if ckpt.meta["solver"]["sync_every"] != load.record_every:
@@ -330,6 +341,8 @@ def _resume_run(run_dir, progress: bool = False, say=None) -> dict:
     except CheckpointError:
         raise
     except InputError as exc:
+        if stop:
+            raise InputError(f"resume {run_dir}: {exc}") from None
         raise CheckpointError(f"{ckpt.path}: {exc}") from None
     except (KeyError, TypeError, ValueError) as exc:
         raise CheckpointError(f"{ckpt.path}: incomplete checkpoint ({exc!r})") from None
@@ -341,9 +354,12 @@ def _resume_run(run_dir, progress: bool = False, say=None) -> dict:
     clear(run_dir / CKPT_DIR, temporaries_only=True)
     checkpointer = Checkpointer(run_dir / CKPT_DIR, every, r, dict(x=a["assembly/x"], r=a["assembly/r"],
                                                                    edges=a["assembly/edges"]))
+    for key, (old, new) in changed.items():
+        say(f"stop rule {key}: {old} -> {new}")
     with open(run_dir / CKPT_DIR / "resume.log", "a") as fh:
         fh.write(f"resumed from {ckpt.path.name} (step {ckpt.step})"
-                 + "".join(f"; skipped {why}" for why in skipped) + "\n")
+                 + "".join(f"; skipped {why}" for why in skipped)
+                 + "".join(f"; stop rule {k} {old} -> {new}" for k, (old, new) in changed.items()) + "\n")
     r["provenance"] = resumed(r.get("provenance"), provenance_command(call_repr("taichi_gcm.labtests.request.resume_run",
                                                                                 str(run_dir))), ckpt.step)
     return run_lab_test(scene, load, run_dir, label=r["label"], progress=progress, checkpointer=checkpointer,
