@@ -5,6 +5,7 @@
 
 --sets: run directories (or folders of them) of parameter sets on the small specimens (uniaxial
 and Brazilian at least; triaxials add phi and c), summarised as the table2 campaign does.
+--sets-coarse, --sets-fine: the same for sets on the paper's coarse specimens and on the fine ones.
 --calibration: `taichi-gcm calibrate` output directories (calibration.json): the command, the best
 set, its macro properties and residuals, the verification, the error per batch, the runs and their
 cost. Beside them: the rock (SPEC §6), the paper's GCM-A1 and ours (docs/table2.json).
@@ -102,14 +103,17 @@ def markdown(doc: dict) -> str:
         lines.append(row(f"calibrated ({name}), search", c["settings"]["assembly"], c["best"]["macros"]))
         for v in c["verify"]:
             lines.append(row(f"calibrated ({name}), verify", f"{v['assembly']} / {v['disc']}", v["macros"]))
-    for name, r in doc["sets_small"].items():
-        lines.append(row(name, f"small, `{r['cracked_contact']}`", r))
+    for key, spec in (("sets_small", "small"), ("sets_coarse", "coarse"), ("sets_fine", "fine")):
+        for name, r in doc.get(key, {}).items():
+            lines.append(row(name, f"{spec}, `{r['cracked_contact']}`", r))
     return "\n".join(lines) + "\n"
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sets", nargs="+", required=True)
+    ap.add_argument("--sets-coarse", nargs="*", default=[])
+    ap.add_argument("--sets-fine", nargs="*", default=[])
     ap.add_argument("--calibration", nargs="+", required=True)
     ap.add_argument("--table2", default="docs/table2.json")
     ap.add_argument("--out", default="docs/granite.json")
@@ -119,7 +123,8 @@ def main(argv=None) -> int:
             for size in ("full", "small")}
     doc = dict(rock=dict(ROCK), goal_on_coarse=GOAL, paper={"GCM-A1": PAPER_TABLE2["GCM-A1"]}, ours_table2=ours,
                calibrations={Path(p).name: calibration(p) for p in args.calibration},
-               sets_small=sets_table(args.sets))
+               sets_small=sets_table(args.sets), sets_coarse=sets_table(args.sets_coarse) if args.sets_coarse else {},
+               sets_fine=sets_table(args.sets_fine) if args.sets_fine else {})
     write_json(Path(args.out), doc)
     print(markdown(doc))
     return 0
