@@ -17,6 +17,7 @@ import json
 import math
 from pathlib import Path
 
+from taichi_gcm.analysis.envelope import run_dirs
 from taichi_gcm.labtests import UNIAXIAL
 from taichi_gcm.labtests.request import RunRequest
 from taichi_gcm.runio import write_json
@@ -28,17 +29,10 @@ GOAL = dict(E_GPa=(62.1, 75.9), nu=(0.22, 0.30), qu_MPa=(180.0, 220.0), sigma_t_
             qu_over_sigma_t=(15.0, None), phi_deg=(52.0, None), c_MPa=(20.0, 40.0))
 
 
-def _runs(paths) -> list[Path]:
-    out = []
-    for p in map(Path, paths):
-        out += [p] if (p / "result.json").is_file() else sorted(r.parent for r in p.glob("*/result.json"))
-    return out
-
-
 def sets_table(paths) -> dict:
     """Per set: the campaign row of its runs, sigma_ci / q_u, and every run with its command."""
     found = {}
-    for d in _runs(paths):
+    for d in run_dirs(paths):
         r = json.loads((d / "result.json").read_text())
         found[(r["params"], r["test"], r["confinement_MPa"])] = (d, r)
     dirs, results = [d for d, _ in found.values()], [r for _, r in found.values()]
