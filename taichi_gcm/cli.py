@@ -123,20 +123,8 @@ def build_parser() -> argparse.ArgumentParser:
                      "instead of the run's own (only where the run ends changes; resume.log records it)")
     res.add_argument("--max-strain", type=_positive(float, "--max-strain"), default=None, help="a new strain cap")
     res.add_argument("--max-steps", type=_positive(int, "--max-steps"), default=None, help="a new step cap")
-    t2 = sub.add_parser("table2", help="the Table 2 campaign: uniaxial, triaxial set and Brazilian per set")
-    t2.add_argument("--sets", default="GCM-A1,GCM-A2,GCM-B1,GCM-B2,GCM-A3")
-    t2.add_argument("--out", default="runs/table2")
-    t2.add_argument("--overwrite", action="store_true", help="redo runs whose directory holds a finished run of "
-                    "other settings (refused otherwise; finished runs of the same settings are always reused)")
-    t2.add_argument("--workers", type=_positive(int, "--workers"), default=1)
-    t2.add_argument("--scheduler", default=None, help="Dask scheduler address (tcp://host:8786)")
-    t2.add_argument("--confinements", default="5,10,20,40", help="triaxial confinements, MPa")
-    t2.add_argument("--assembly", default=None, help="cylinder assembly for every set (default: each set's)")
-    t2.add_argument("--disc", default=None, help="Brazilian disc assembly for every set")
-    t2.add_argument("--layout", default="gcm5")
-    t2.add_argument("--cracked-contact", default=DEFAULT_CRACKED_CONTACT, choices=CRACKED_CONTACTS)
-    t2.add_argument("--rate", type=_positive(float, "--rate"), default=None)
-    t2.add_argument("--brazilian-rate", type=_positive(float, "--brazilian-rate"), default=None)
+    from taichi_gcm.cli_table2 import add_parser as add_table2
+    add_table2(sub, _positive)
     from taichi_gcm.cli_calibrate import add_parser as add_calibrate
     add_calibrate(sub, _positive)
     from taichi_gcm.cli_envelope import add_parser as add_envelope
@@ -198,7 +186,8 @@ def main(argv=None) -> int:
         if args.command == "cube":
             return _cube(args)
         if args.command == "table2":
-            return _table2(args)
+            from taichi_gcm.cli_table2 import run as table2
+            return table2(args, _out_dir)
         if args.command == "study":
             return _study(args)
         if args.command == "calibrate":
@@ -294,37 +283,6 @@ def _report(args, out: Path, result: dict, what: str) -> int:
     print(f"{what} on {result['assembly']}: {summary}")
     print(f"wrote {out}/result.json, history.csv, cracks.csv"
           + ("" if args.no_render else ", crack_map.png, crack_map_peak.png"))
-    return EXIT_OK
-
-
-def _table2(args) -> int:
-    from taichi_gcm.studies.campaign import PAPER_TABLE2, ROCK, CampaignSettings, run_campaign
-    try:
-        confinements = tuple(float(c) for c in args.confinements.split(",") if c.strip())
-    except ValueError:
-        raise InputError(f"--confinements must be numbers in MPa separated by commas, got {args.confinements!r}")
-    if not confinements or min(confinements) <= 0:
-        raise InputError("--confinements needs at least one confinement > 0 MPa")
-    settings = CampaignSettings(sets=tuple(s.strip() for s in args.sets.split(",") if s.strip()),
-                                confinements_MPa=confinements, assembly=args.assembly, disc=args.disc,
-                                layout=args.layout, cracked_contact=args.cracked_contact, rate=args.rate,
-                                brazilian_rate=args.brazilian_rate)
-    from taichi_gcm.studies.campaign import check_campaign
-    from taichi_gcm.labtests.request import check_out_dir
-    check_campaign(settings, args.workers, args.scheduler)  # every run's inputs, before the first starts
-    check_out_dir(_out_dir(args.out))
-    table = run_campaign(settings, args.out, workers=args.workers, scheduler=args.scheduler, overwrite=args.overwrite)
-    try:
-        from taichi_gcm.render import plot_envelope
-        for name, row in table["sets"].items():
-            pts = list(zip(row["peaks"]["sigma3_MPa"], row["peaks"]["sigma1_MPa"]))
-            paper = PAPER_TABLE2.get(name)
-            plot_envelope(pts, None, Path(args.out) / f"envelope_{name}.png",
-                          paper={"phi": paper["phi_deg"], "c": paper["c_MPa"]} if paper else None,
-                          rock={"phi": ROCK["phi_deg"], "c": ROCK["c_MPa"]})
-    except ImportError:                                      # pragma: no cover
-        pass
-    print((Path(args.out) / "table2.md").read_text())
     return EXIT_OK
 
 
