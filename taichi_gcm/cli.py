@@ -115,7 +115,8 @@ def build_parser() -> argparse.ArgumentParser:
                      "OUT/snapshots, for the ParaView series of 'taichi-gcm render OUT --vtk' (default off)")
     res = sub.add_parser("resume", help="continue a run from its newest intact checkpoint")
     res.add_argument("run_dir", help="run directory of a run started with --checkpoint-every")
-    res.add_argument("--threads", type=_positive(int, "--threads"), default=None)
+    res.add_argument("--threads", type=_positive(int, "--threads"), default=None,
+                     help="CPU threads (default: the run's own, from its checkpoint)")
     res.add_argument("--arch", default="cpu", choices=("cpu", "cuda", "gpu"))
     res.add_argument("--no-progress", action="store_true", help="no progress line on stderr")
     res.add_argument("--no-render", action="store_true", help="skip crack_map.png and crack_map_peak.png")
@@ -260,13 +261,18 @@ def _out_dir(text: str, flag: str = "--out") -> Path:
 
 def _resume(args) -> int:
     from taichi_gcm.engine.backend import check_threads
-    from taichi_gcm.labtests.request import check_resume_dir, resume_run
+    from taichi_gcm.labtests.request import check_resume_dir, recorded_threads, resume_run
     from taichi_gcm.rundir import locked
     check_threads(args.threads)
     out = check_resume_dir(args.run_dir)
     with locked(out, note="resume"):                        # refused while another process writes it
-        from taichi_gcm.engine.backend import init
-        init(arch=args.arch, threads=args.threads)
+        from taichi_gcm.engine.backend import env_threads, init
+        threads = args.threads
+        if threads is None and env_threads() is None and args.arch == "cpu":
+            threads = recorded_threads(out)                 # the run's own, not this machine's default
+            if threads is not None and not args.no_progress:
+                print(f"taichi-gcm: {threads} CPU thread(s), as the run was (--threads to change)", file=sys.stderr)
+        init(arch=args.arch, threads=threads)
         result = resume_run(out, progress=not args.no_progress,
                             say=lambda line: print(f"taichi-gcm: {line}", file=sys.stderr),
                             stop=dict(stop_fraction=args.stop_fraction, max_strain=args.max_strain,

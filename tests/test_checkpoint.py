@@ -244,3 +244,31 @@ def test_resume_with_a_new_stop_fraction_ends_where_a_run_with_it_ends(tmp_path,
     assert main(["resume", str(cont), "--stop-fraction", "0.9", "--no-render", "--no-progress"]) == 0
     assert "stop rule stop_fraction 0.7 -> 0.9" in (cont / "checkpoints" / "resume.log").read_text()
     assert_same_run(ref90, cont)
+
+
+def test_resume_runs_on_the_threads_the_run_was_started_with(checkpointed_run, tmp_path, capsys, monkeypatch):
+    """`resume` without --threads asks for the run's own thread count (its newest checkpoint's
+    provenance: the last resume's, else the first segment's), not this machine's default;
+    --threads still overrides it. (Taichi's threads are fixed once per process, so the
+    thread count handed to init is what is checked here.)"""
+    from taichi_gcm.engine import backend
+    from taichi_gcm.labtests import request
+    monkeypatch.delenv("TAICHI_GCM_THREADS", raising=False)
+    started = json.loads((checkpointed_run / "result.json").read_text())["provenance"]["threads"]
+    cont = tmp_path / "cont"
+    copy_checkpoints(checkpointed_run, cont)
+    recorded_threads = request.recorded_threads
+    assert recorded_threads(cont) == started
+    own = started + 1                                        # a count this process was not started with
+    monkeypatch.setattr(request, "recorded_threads", lambda run_dir: own)
+    asked, real_init = [], backend.init
+    monkeypatch.setattr(backend, "init", lambda **kw: (asked.append(kw.get("threads")), real_init(**kw))[1])
+    for name, flags, expected in (("same", [], own), ("override", ["--threads", "1"], 1)):
+        run_dir = tmp_path / name
+        copy_checkpoints(checkpointed_run, run_dir)
+        assert main(["resume", str(run_dir), *flags, "--no-render"]) == 0
+        assert asked[-1] == expected, name
+    assert f"{own} CPU thread(s), as the run was" in capsys.readouterr().err
+    for path in (cont / "checkpoints").glob("ckpt-*"):
+        path.write_bytes(b"not a checkpoint")
+    assert recorded_threads(cont) is None            # resume itself says what is wrong

@@ -14,6 +14,7 @@ per set of fields.
 from __future__ import annotations
 
 import os
+import warnings
 
 import taichi as ti
 
@@ -68,8 +69,9 @@ def init(arch: str = "cpu", threads: int | None = None, precision: str = "f64",
     threads   : CPU threads (default: all cores, or $TAICHI_GCM_THREADS)
     precision : "f64", the only one: every kernel and array is f64 (SPEC section 3:
                 positions cannot be f32); "f32" is refused
-    A second call with the same settings is a no-op; with other settings it
-    re-initialises Taichi, which invalidates every existing scene.
+    A second call with the same arch and precision is a no-op (other threads: a warning,
+    the threads stay); with another arch it re-initialises Taichi, which invalidates
+    every existing scene.
     """
     if arch not in _ARCHS:
         raise InputError(f"unknown Taichi arch {arch!r}; use one of cpu, cuda, gpu")
@@ -81,6 +83,9 @@ def init(arch: str = "cpu", threads: int | None = None, precision: str = "f64",
         raise InputError(f"unknown precision {precision!r}; the engine is f64")
     threads = env_threads() if threads is None else check_threads(threads)
     if _state["arch"] == arch and _state["fp"] == precision:
+        if threads is not None and _ARCHS[arch] == "cpu" and threads != _running_threads():
+            warnings.warn(f"Taichi already runs on {_running_threads()} CPU thread(s) in this process; "
+                          f"threads={threads} takes effect in a new process", stacklevel=2)
         return arch
     kwargs = dict(arch=getattr(ti, _ARCHS[arch]),
                   default_fp=ti.f64,
@@ -94,6 +99,13 @@ def init(arch: str = "cpu", threads: int | None = None, precision: str = "f64",
     _state["generation"] += 1
     _state["arch"], _state["fp"] = arch, precision
     return arch
+
+
+def _running_threads() -> int | None:
+    try:
+        return int(ti.lang.impl.current_cfg().cpu_max_num_threads)
+    except Exception:                                         # pragma: no cover - Taichi internals
+        return None
 
 
 def ensure_init() -> None:

@@ -296,6 +296,20 @@ def check_resume_dir(run_dir) -> Path:
     return run_dir
 
 
+def recorded_threads(run_dir) -> int | None:
+    """The CPU threads the run in ``run_dir`` last ran with (its newest checkpoint's
+    provenance: the last resume's, else the first segment's); None where not recorded
+    (a GPU run, or a checkpoint written before provenance)."""
+    from taichi_gcm.labtests.checkpoint import CKPT_DIR, CheckpointError, load_latest
+    try:
+        prov = load_latest(Path(run_dir) / CKPT_DIR)[0].meta["recipe"].get("provenance") or {}
+    except (CheckpointError, KeyError, TypeError):
+        return None                                     # resume_run says what is wrong with it
+    segment = (prov.get("resumes") or [prov])[-1]
+    threads = segment.get("threads")
+    return int(threads) if isinstance(threads, int) and threads > 0 else None
+
+
 STOP_RULES = ("stop_fraction", "max_strain", "max_steps")     # what a resume may change: where the run ends
 
 
