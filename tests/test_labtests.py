@@ -86,6 +86,44 @@ def test_brazilian_strength_formula_and_no_membrane(tiny_disc, tmp_path):
     assert sc.model.n_walls == 2 and len(sc.membrane) == 0 and not sc.model.servo
 
 
+
+# a set of granite calibration 2 whose disc slips on its platens at ~28 % of its strength (one
+# bond broken): under a rule that stopped at any drop once cracking had started, its
+# Brazilian test ended there with sigma_t 3.78 MPa (runs/calibrate/stage2, evaluation 39)
+SEATING_SET = """[seating]
+E_tension_GPa = 68.49
+E_compression_GPa = 68.49
+eta = 0.5623
+sigma_t_MPa = 13.18
+tau_MPa = 34.64
+mu = 0.7701
+density_kg_m3 = 2650.0
+G_f2_J_m2 = 739.0
+slit_gapped_fraction = 0.4466
+sigma_c_MPa = 400.0
+"""
+
+
+def test_a_drop_without_new_cracks_does_not_end_a_test(tmp_path, assembly_cache):
+    """The post-peak stop needs bonds broken since the peak: a disc that seats on its
+    platens (the load falls 10 % with no new crack) is loaded on to its split."""
+    from taichi_gcm.cli import main
+    (tmp_path / "seating.toml").write_text(SEATING_SET)
+    out = tmp_path / "run"
+    assert main(["run", "brazilian", "--params", f"{tmp_path / 'seating.toml'}:seating", "--assembly", "small-disc",
+                 "--rate", "3e-9", "--stop-fraction", "0.9", "--no-render", "--no-progress", "--out", str(out)]) == 0
+    h = read_history(out / "history.csv")
+    cracks = h["cracks_tension"] + h["cracks_shear"]
+    peak_so_far = np.maximum.accumulate(h["axial_stress_MPa"])
+    at_peak = np.array([cracks[: i + 1][h["axial_stress_MPa"][: i + 1].argmax()] for i in range(len(cracks))])
+    seated = (h["axial_stress_MPa"] < 0.9 * peak_so_far) & (cracks > 0) & (cracks == at_peak)
+    assert seated.any(), "no drop without new cracks: the set no longer exercises the rule"
+    res = json.loads((out / "result.json").read_text())
+    knee = peak_so_far[seated.argmax()]
+    assert res["status"] == "post-peak" and res["sigma_t_MPa"] > 2.5 * knee          # the split, not the seating
+    last = -1
+    assert h["axial_stress_MPa"][last] < 0.9 * h["axial_stress_MPa"].max() and cracks[last] > at_peak[last]
+
 def test_scene_rejects_the_wrong_specimen_shape(tiny, tiny_disc):
     from taichi_gcm.errors import InputError
     with pytest.raises(InputError, match="disc"):

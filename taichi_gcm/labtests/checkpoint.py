@@ -209,7 +209,7 @@ def validate(ckpt: Checkpoint) -> Checkpoint:
     rec = arrays.get("solver/reconstructed")
     if rec is None or rec.dtype != CRACK_DTYPE:
         raise bad("array 'solver/reconstructed' missing or of another dtype")
-    missing = [k for k in Driver.SCALARS if k not in meta["driver"]]
+    missing = [k for k in Driver.SCALARS if k not in meta["driver"] and k not in Driver.OPTIONAL_SCALARS]
     if missing:
         raise bad(f"driver lacks {', '.join(map(repr, missing))}")
     for k in meta.get("driver_arrays", []):

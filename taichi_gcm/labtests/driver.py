@@ -4,7 +4,7 @@
 Phases: an isotropic stage when the test has a membrane (every wall servo-driven to the
 confining stress, until each platen and each ring of panels holds it), then loading (the
 top platen moves at the test's rate) until the stress falls below ``stop_fraction`` of the
-peak after cracking started, or a strain / step cap. Every ``record_every`` steps a record
+peak with bonds broken since the peak, or a strain / step cap. Every ``record_every`` steps a record
 (one host synchronisation): what it measures is the test's (``LabTest.measure``, the
 area-corrected stress, the strain gauges where the test has them), and a membrane that
 follows the specimen (``LoadSettings.membrane``) is moved to the current platen gap
@@ -44,7 +44,10 @@ class Driver:
     """
 
     SCALARS = ("phase", "reason", "ref_gap", "peak", "iso_steps", "ok_records", "err_groups", "load_steps",
-               "rate_multiple", "rate_latched", "last_cracks")
+               "rate_multiple", "rate_latched", "last_cracks", "cracks_at_peak")
+    # scalars a checkpoint of an older version may lack, and the value that keeps its rule
+    # (cracks_at_peak 0: the post-peak stop needs cracks > 0, the rule before it existed)
+    OPTIONAL_SCALARS = {"cracks_at_peak": 0}
     ARRAYS = ("ref_x", "ref_panels", "iso_window", "iso_track")
     ISO_WINDOW = 5                                 # records averaged by the isotropic criterion
 
@@ -70,6 +73,7 @@ class Driver:
         self.iso_window = None                   # (ISO_WINDOW, groups) last group stresses / target
         self.iso_track = None                    # (ISO_WINDOW + 1, 1 + panels) last platen gaps, panel positions [m]
         self.peak = 0.0
+        self.cracks_at_peak = 0                  # cracks when the peak was reached
         self.iso_steps = 0
         self.ok_records = 0
         self.err_groups = math.nan
@@ -112,7 +116,7 @@ class Driver:
         """Continue from a checkpoint: loop variables and history so far (the solver's state
         is restored by the caller, ``checkpoint.restore_solver``)."""
         for k in self.SCALARS:
-            setattr(self, k, ckpt.meta["driver"][k])
+            setattr(self, k, ckpt.meta["driver"].get(k, self.OPTIONAL_SCALARS.get(k)))
         for k in self.ARRAYS:
             key = f"driver/{k}"
             setattr(self, k, ckpt.arrays[key].copy() if key in ckpt.arrays else None)
@@ -362,12 +366,16 @@ class Driver:
             self.follow()
             self._adapt_rate(cracks)
             self.snapshot()
-            self.peak = max(self.peak, stress)
+            if stress > self.peak:
+                self.peak, self.cracks_at_peak = stress, cracks
             ten, she = self.sv.crack_counts()
             self.bar.show(f"step {st.step}  strain {strain * 100:.3f}%  stress {stress / 1e6:.1f} MPa  "
                           f"peak {self.peak / 1e6:.1f}  cracks {ten}t/{she}s",
                           fraction=self.fraction_of_cap(strain))
-            if cracks > 0 and self.peak > 0 and stress < ld.stop_fraction * self.peak:
+            # post-peak: the stress fell below the fraction of its peak while bonds broke after
+            # it (a drop without new cracks is a contact slipping, e.g. a disc seating on its
+            # platens: the test goes on)
+            if cracks > self.cracks_at_peak and self.peak > 0 and stress < ld.stop_fraction * self.peak:
                 self.reason = "post-peak"
                 break
             if strain >= ld.max_strain_for(self.lab):
