@@ -5,6 +5,7 @@
     python -m benchmarks.step_rate --specimens coarse fine --layouts gcm5 --threads 2
     python -m benchmarks.step_rate --json out.json       # also write the raw records
     python -m benchmarks.step_rate --quick --storages ndarray fields   # both storages, one call
+    python -m benchmarks.step_rate --quick --params GCM-A1 GCM-G3       # brittle against softening law
 
 Each taichi-gcm measurement runs in a fresh process (Taichi's ``cpu_max_num_threads`` is
 fixed at ``ti.init``): it builds the uniaxial lab scene on the specimen (two platens,
@@ -54,7 +55,7 @@ def worker(cfg: dict) -> dict:
     geometry = {"kind": "cylinder", "diameter": float(d["diameter"]), "height": float(d["height"])}
     edges = np.sort(np.asarray(d["edges"], np.int64), axis=1)
     t0 = time.perf_counter()
-    scene = build_scene("uniaxial", d["x"], d["r"], edges, geometry, parameter_set("GCM-A1"),
+    scene = build_scene("uniaxial", d["x"], d["r"], edges, geometry, parameter_set(cfg.get("params", "GCM-A1")),
                         SceneSettings(layout=cfg["layout"], energy=cfg.get("energy", False)))
     storage, _, order = cfg.get("storage", "auto").partition("-")      # e.g. "fields-aos"
     sv = Solver(scene.model, storage=None if storage == "auto" else storage, field_layout=order or None)
@@ -191,12 +192,12 @@ def plan(args) -> list[dict]:
             for precision in args.precisions:
                 if spec != "coarse" and precision != "f64" and not args.full:
                     continue                   # f32 mode: coarse only (see docs/performance.md)
-                for threads, storage, energy in ((t, s, e) for t in args.threads for s in args.storages
-                                                 for e in args.energy):
+                for threads, storage, energy, params in ((t, s, e, m) for t in args.threads for s in args.storages
+                                                         for e in args.energy for m in args.params):
                     if big and threads != max(args.threads) and not args.full:
                         continue
                     cfgs.append(dict(code="taichi-gcm", specimen=spec, layout=layout, precision=precision,
-                                     threads=threads, storage=storage, energy=energy == "on", warmup=200 if not big else (10 if spec == "s125k" else 2),
+                                     threads=threads, storage=storage, energy=energy == "on", params=params, warmup=200 if not big else (10 if spec == "s125k" else 2),
                                      chunk=200 if not big else (10 if spec == "s125k" else 3),
                                      seconds=args.seconds if not big else 0.0,
                                      min_steps=200 if not big else (30 if spec == "s125k" else 3)))
@@ -210,15 +211,15 @@ def summarise(records: list[dict]) -> list[dict]:
         if "error" in r:
             continue
         key = (r["code"], r["specimen"], r.get("layout", "-"), r.get("precision", "f64"), r["threads"],
-               r.get("storage_used", "-"), r.get("energy", False))
+               r.get("storage_used", "-"), r.get("energy", False), r.get("params", "GCM-A1"))
         groups.setdefault(key, []).append(r)
     rows = []
     for key, rs in groups.items():
-        code, spec, layout, precision, threads, storage, energy = key
+        code, spec, layout, precision, threads, storage, energy, params = key
         sps = statistics.median(r["steps_per_s"] for r in rs)
         cps = [r["cpu_steps_per_s"] for r in rs if "cpu_steps_per_s" in r]
         row = dict(code=code, specimen=spec, layout=layout, precision=precision, threads=threads, storage=storage,
-                   energy=energy, steps_per_s=sps, repeats=len(rs), n_particles=rs[0].get("n_particles", rs[0].get("N")),
+                   energy=energy, params=params, steps_per_s=sps, repeats=len(rs), n_particles=rs[0].get("n_particles", rs[0].get("N")),
                    n_bonds=rs[0].get("n_bonds", rs[0].get("bonds")),
                    rss_peak_MiB=max(r.get("rss_peak_MiB", 0.0) for r in rs) if code != "yade" else None,
                    load=statistics.mean(sum(r.get("load", (0, 0))) / 2 for r in rs))
@@ -272,7 +273,8 @@ def table(rows: list[dict]) -> str:
         csps = f"{r['cpu_steps_per_s']:.1f}" if "cpu_steps_per_s" in r else ""
         rss = f"{r['rss_peak_MiB']:.0f}" if r.get("rss_peak_MiB") else "n/a"
         lines.append(f"| {r['code']} | {r['specimen']} | {r['n_particles']:,} | {r['n_bonds']:,} | {r['layout']} "
-                     f"| {r['precision']} | {r.get('storage', '-')}{' +energy' if r.get('energy') else ''} | {r['threads']} | {r['steps_per_s']:.1f} | {r['ns_per_bond_point']:.1f} "
+                     f"| {r['precision']} | {r.get('storage', '-')}{' +energy' if r.get('energy') else ''}"
+                     f"{' ' + r['params'] if r.get('params', 'GCM-A1') != 'GCM-A1' else ''} | {r['threads']} | {r['steps_per_s']:.1f} | {r['ns_per_bond_point']:.1f} "
                      f"| {rss} | {ratio} | {csps} | {cratio} | {r['load']:.1f} |")
     return "\n".join(lines)
 
@@ -291,6 +293,8 @@ def main(argv=None) -> int:
                         "from solver.FIELDS_FROM bond points + particles on, SoA order)")
     p.add_argument("--energy", nargs="+", default=["off"], choices=["off", "on"],
                    help="the energy budget's accumulators compiled in (Features.energy); 'off on' measures both")
+    p.add_argument("--params", nargs="+", default=["GCM-A1"],
+                   help="parameter sets (e.g. GCM-A1 GCM-G3: the brittle law against the softening one, same call)")
     p.add_argument("--seconds", type=float, default=3.0, help="minimum timed wall time per measurement")
     p.add_argument("--repeats", type=int, default=1)
     p.add_argument("--full", action="store_true",
@@ -329,7 +333,8 @@ def main(argv=None) -> int:
                 if kind == "ours":
                     rec = run_ours(job)
                     tag = (f"{job['specimen']} {job['layout']} {job['precision']} {job['storage']} j{job['threads']}"
-                           + (" energy" if job.get("energy") else ""))
+                           + (" energy" if job.get("energy") else "")
+                           + (f" {job['params']}" if job.get("params", "GCM-A1") != "GCM-A1" else ""))
                 else:
                     rec = run_yade(spec, job, YADE_STEPS[spec], work, args.yade_law)
                     tag = f"{spec} YADE {args.yade_law} j{job}"
