@@ -146,6 +146,19 @@ def test_a_model_that_does_not_match_the_checkpoint_is_refused(checkpointed_run,
     assert not (tmp_path / "result.json").exists()
 
 
+
+def test_a_checkpoint_written_before_cracks_at_peak_existed_resumes(checkpointed_run, tmp_path):
+    """A checkpoint of a version that did not record the crack count at the peak (the
+    post-peak stop's rule since session 9) resumes, and the run ends as the uninterrupted one."""
+    from taichi_gcm.labtests.driver import Driver
+    for path in copy_checkpoints(checkpointed_run, tmp_path):
+        ck = C.read(path)
+        del ck.meta["driver"]["cracks_at_peak"]
+        path.write_bytes(C.encode(ck.meta, ck.arrays))
+        assert set(Driver.SCALARS) - set(C.read(path).meta["driver"]) == {"cracks_at_peak"}
+    assert main(["resume", str(tmp_path), "--no-render", "--no-progress"]) == 0
+    assert_same_run(checkpointed_run, tmp_path)
+
 def test_fresh_run_clears_an_earlier_runs_checkpoints(checkpointed_run, tmp_path, assembly_cache):
     copy_checkpoints(checkpointed_run, tmp_path)
     (tmp_path / "checkpoints" / "resume.log").write_text("resumed from ckpt-0000000800.ckpt (step 800)\n")
