@@ -121,8 +121,7 @@ def test_a_drop_without_new_cracks_does_not_end_a_test(tmp_path, assembly_cache)
     res = json.loads((out / "result.json").read_text())
     knee = peak_so_far[seated.argmax()]
     assert res["status"] == "post-peak" and res["sigma_t_MPa"] > 2.5 * knee          # the split, not the seating
-    last = -1
-    assert h["axial_stress_MPa"][last] < 0.9 * h["axial_stress_MPa"].max() and cracks[last] > at_peak[last]
+    assert h["axial_stress_MPa"][-1] < 0.9 * h["axial_stress_MPa"].max() and cracks[-1] > at_peak[-1]
 
 def test_scene_rejects_the_wrong_specimen_shape(tiny, tiny_disc):
     from taichi_gcm.errors import InputError
