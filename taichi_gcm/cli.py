@@ -22,7 +22,7 @@ from pathlib import Path
 
 from taichi_gcm import __version__
 from taichi_gcm.errors import GcmError, InputError
-from taichi_gcm.engine.schema import CRACKED_CONTACTS, DEFAULT_CRACKED_CONTACT
+from taichi_gcm.engine.schema import CONTACT_ORDERS, CRACKED_CONTACTS, DEFAULT_CONTACT_ORDER, DEFAULT_CRACKED_CONTACT
 from taichi_gcm.labtests import LAB_TESTS
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
@@ -79,6 +79,10 @@ def build_parser() -> argparse.ArgumentParser:
                      help="where a cracked point of a gapped pair pushes again: surface (once the particle "
                      "surfaces touch, the default) or bond (its reference, the paper's literal reading); "
                      "docs/table2.md")
+    run.add_argument("--contact-order", default=DEFAULT_CONTACT_ORDER, choices=CONTACT_ORDERS,
+                     help="order in which a particle adds its unbonded contacts: index (by partner, the "
+                     "default: a run's bits do not depend on the search grid) or grid (the cell-scan order "
+                     "of the runs before session 10, to repeat them bit for bit); docs/engine.md")
     run.add_argument("--rate", type=_positive(float, "--rate"), default=None,
                      help="platen speed, m per step (default the paper's: "
                      + "; ".join(f"{t.name} {t.rate:g}" for t in LAB_TESTS.values()) + ")")
@@ -240,7 +244,7 @@ def _run(args) -> int:
         raise InputError("give either --assembly or --specimen, not both")
     request = RunRequest(test=args.test, params=args.params, assembly=args.assembly or args.specimen,
                          confinement_MPa=args.confinement, layout=args.layout,
-                         cracked_contact=args.cracked_contact, rate=args.rate,
+                         cracked_contact=args.cracked_contact, contact_order=args.contact_order, rate=args.rate,
                          alpha=args.alpha, stop_fraction=args.stop_fraction, max_strain=args.max_strain,
                          max_steps=args.max_steps, record_every=args.record_every,
                          allow_fast_rate=args.allow_fast_rate, membrane=args.membrane,

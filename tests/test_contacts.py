@@ -114,3 +114,55 @@ def test_free_particles_collide_and_rebound_symmetrically():
     # linear contact gains O(dt / contact time) energy: ~60 steps per contact here
     assert v[0, 0] == pytest.approx(-1.0, rel=2e-3) and v[1, 0] == pytest.approx(1.0, rel=2e-3)
     assert sv.rebuilds >= 2 and sv.overruns == 0
+
+
+def _candidates_after_shifts(order, x, r, shifts):
+    """Candidate pairs of one scene after rebuilds on grids whose origin is shifted by each
+    of ``shifts`` (fractions of the box)."""
+    b = ModelBuilder()
+    b.add_particles(x, r)
+    sv = Solver(b.finalize(contacts=True, contact_material=A1, skin=2e-4, contact_order=order))
+    lo, hi = x.min(0), x.max(0)
+    out = []
+    for f in shifts:
+        sv.rebuild_contacts(bounds=(lo - f * (hi - lo), hi))
+        out.append(sv.candidate_pairs().copy())
+    return out
+
+
+def test_index_order_sorts_each_particles_candidates_whatever_the_grid():
+    """'index': every particle's candidates by partner index on any grid, the same list;
+    'grid' (the runs before session 10): the cell-scan order, which a shifted grid changes
+    (the case the sort is for: a batch's grid is not its scenes')."""
+    rng = np.random.default_rng(5)
+    n = 500
+    r = rng.uniform(0.5e-3, 1.5e-3, n)
+    x = rng.uniform(0, 0.02, (n, 3))
+    shifts = (0.0, 0.13, 0.37, 1.1)
+    index = _candidates_after_shifts("index", x, r, shifts)
+    grid = _candidates_after_shifts("grid", x, r, shifts)
+    assert len(index[0]) > 200
+    for got in index:
+        assert np.array_equal(got, index[0])
+        assert np.array_equal(got, np.unique(got, axis=0))         # (i, j) sorted lexicographically
+    assert all(np.array_equal(np.unique(g, axis=0), index[0]) for g in grid)    # the same pairs
+    assert any(not np.array_equal(g, grid[0]) for g in grid[1:])              # in another order
+
+
+def test_a_run_in_index_order_does_not_depend_on_the_skin():
+    """Unbonded particles pushed apart by their overlaps, with two search skins (other
+    candidates, other rebuild steps): in index order the same bits, step for step; a
+    candidate that does not touch adds exactly zero."""
+    rng = np.random.default_rng(3)
+    x, r, _ = lattice_cube(6, jitter=0.0)
+    x = x * 0.995 + rng.normal(0.0, 0.005 * r.mean(), x.shape)      # every lattice neighbour overlaps
+    runs = []
+    for skin in (0.05 * r.mean(), 0.4 * r.mean()):
+        b = ModelBuilder()
+        b.add_particles(x, r)
+        sv = Solver(b.finalize(contacts=True, contact_material=A1, skin=skin), sync_every=10)
+        sv.step(400)
+        runs.append((sv.state.numpy("particle").copy(), sv.rebuilds, sv.state.positions()))
+    assert runs[0][1] > runs[1][1] >= 1                             # other rebuilds ...
+    assert np.array_equal(runs[0][0], runs[1][0])                   # ... the same bits
+    assert np.abs(runs[0][2] - x).max() > 0.1 * r.mean()            # the particles moved

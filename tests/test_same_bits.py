@@ -29,7 +29,8 @@ from taichi_gcm.labtests import scene
 from taichi_gcm.cli import main
 
 # the runs of before: the paper's literal cracked contact (issue 16 made "surface" the default)
-FAST = ["--allow-fast-rate", "--no-render", "--no-progress", "--record-every", "100", "--cracked-contact", "bond"]
+FAST = ["--allow-fast-rate", "--no-render", "--no-progress", "--record-every", "100", "--cracked-contact", "bond",
+        "--contact-order", "grid"]
 RUNS = {
     "uniaxial": ["uniaxial", "--assembly", "tiny", "--rate", "2e-8", "--max-steps", "3000"],
     "pcm": ["uniaxial", "--assembly", "tiny", "--layout", "pcm", "--rate", "2e-8", "--max-steps", "3000"],

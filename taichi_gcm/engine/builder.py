@@ -140,7 +140,7 @@ class ModelBuilder:
                  dt_safety: float = 0.5, max_move: float = 0.1, log_capacity: int | None = None,
                  external_forces: bool = False, servo: bool = False, contacts: bool = False,
                  contact_material: Material | None = None, skin: float | None = None,
-                 energy: bool = False) -> Model:
+                 energy: bool = False, contact_order: str = "index") -> Model:
         """Freeze the scene into a Model.
 
         mode      : "quasi-static" (dt = 1, scaled masses, eq. 17-18) or "dynamic"
@@ -154,6 +154,8 @@ class ModelBuilder:
                     E_c, eta, mu of ``contact_material`` (default: the bonds' material) and
                     a search ``skin`` [m] (default 0.2 of the mean radius)
         energy    : compile in the energy budget's accumulators (engine/energy.py)
+        contact_order : each particle's contact candidates by partner "index" (a run's bits
+                    independent of the search grid) or in "grid" scan order (contacts.py)
         """
         ensure_init()
         if mode not in (QUASI_STATIC, DYNAMIC):
@@ -239,7 +241,10 @@ class ModelBuilder:
         contact_const = np.array([cmat.E_compression, cmat.eta, cmat.mu, skin]) if cmat else \
             np.array([0.0, 0.0, 0.0, skin])
         arrays["contact_const"] = contact_const
-        info = dict(critical_dt=crit, log_capacity=cap, dt_safety=dt_safety, skin=skin)
+        from taichi_gcm.engine.schema import CONTACT_ORDERS
+        if contact_order not in CONTACT_ORDERS:
+            raise InputError(f"contact_order must be one of {', '.join(CONTACT_ORDERS)}, got {contact_order!r}")
+        info = dict(critical_dt=crit, log_capacity=cap, dt_safety=dt_safety, skin=skin, contact_order=contact_order)
         return Model(mode=mode, dt=step_dt, alpha=float(alpha), max_move=float(max_move),
                      n_particles=N, n_bonds=M, n_points=P, n_walls=W, layout_name=layout_name, features=features,
                      host=host, nd={k: allocate(k, v) for k, v in arrays.items()}, material=material, info=info)

@@ -13,6 +13,16 @@ and candidate lists are filled in particle-index order so a run stays bit-for-bi
 repeatable. Particles outside the grid bounds are clamped into the edge cells, which
 keeps every pair within reach of each other (clamping only shrinks cell distances).
 Shear history is carried across rebuilds by looking each new pair up in the old list.
+
+Contact order (``CONTACT_ORDERS``): with "index" (the default) each particle's candidates
+are sorted by partner index, so the per-particle gather adds its contacts in an order no
+grid decides; a candidate that does not touch adds exactly zero. A run's bits then do not
+depend on the grid's origin and cell size, the skin or when the lists are rebuilt, which
+is what lets a batch of scenes (engine/batch.py) repeat each scene alone. "grid" keeps the
+order of the cell scan (the runs before session 10, bit for bit).
+
+Groups: a particle only pairs with particles, and a wall only lists particles, of its own
+group (``group``, ``wall_group``: all 0 in a single scene; a batch's scenes each have one).
 """
 import taichi as ti
 
@@ -91,14 +101,16 @@ def make_build_contacts(hot):
     def build_contacts(
             # inputs
             particle_const: hot.f2, csr: hot.i, bond_ab: hot.i2, contact_const: nd_f, grid_f: nd_f, grid_i: nd_i,
-            old_pair: nd_i2, old_vec: nd_v3_2, old_start: nd_i, has_bonds: ti.template(),
+            old_pair: nd_i2, old_vec: nd_v3_2, old_start: nd_i, has_bonds: ti.template(), group: nd_i,
+            by_index: ti.template(),
             # state
             particle: hot.v3_2, flags: nd_i,
             # scratch and outputs
             cell_start: nd_i, cell_items: nd_i, count: nd_i, new_pair: nd_i2, new_vec: nd_v3_2,
             new_start: nd_i, contact_csr: nd_i):
-        """Grid counting sort, candidate pairs (i < j, gap < skin, not bonded) in particle
-        order, shear history from the old list, and the per-particle contact incidence.
+        """Grid counting sort, candidate pairs (i < j, gap < skin, not bonded, same group) in
+        particle order (each particle's by partner index with ``by_index``), shear history from
+        the old list, and the per-particle contact incidence.
         ``grid_f`` = (origin x, y, z, cell size); ``grid_i`` = (nx, ny, nz)."""
         n_part = particle.shape[0]
         origin = vec3(grid_f[0], grid_f[1], grid_f[2])
@@ -128,9 +140,9 @@ def make_build_contacts(hot):
         for i in range(n_part):
             count[i] = 0
         for i in range(n_part):
-            count[i] = neighbour_pairs(i, False, 0, origin, h, grid_i, skin, has_bonds, particle, particle_const,
-                                       csr, bond_ab, cell_start, cell_items, old_pair, old_vec, old_start,
-                                       new_pair, new_vec)
+            count[i] = neighbour_pairs(i, False, 0, origin, h, grid_i, skin, has_bonds, group, by_index, particle,
+                                       particle_const, csr, bond_ab, cell_start, cell_items, old_pair, old_vec,
+                                       old_start, new_pair, new_vec)
         ti.loop_config(serialize=True)
         for _ in range(1):
             new_start[0] = 0
@@ -141,8 +153,9 @@ def make_build_contacts(hot):
             if total > cap:
                 flags[FL_CONTACT_OVERFLOW] = 1
         for i in range(n_part):
-            neighbour_pairs(i, True, new_start[i], origin, h, grid_i, skin, has_bonds, particle, particle_const,
-                            csr, bond_ab, cell_start, cell_items, old_pair, old_vec, old_start, new_pair, new_vec)
+            neighbour_pairs(i, True, new_start[i], origin, h, grid_i, skin, has_bonds, group, by_index, particle,
+                            particle_const, csr, bond_ab, cell_start, cell_items, old_pair, old_vec, old_start,
+                            new_pair, new_vec)
             particle[i, P_XREF] = particle[i, P_X]
         # 3. per-particle incidence of the contacts (offsets, then codes 2*c + side)
         ti.loop_config(serialize=True)
@@ -168,14 +181,16 @@ def make_build_contacts(hot):
 
 @ti.func
 def neighbour_pairs(i, write: ti.template(), slot, origin: vec3, h: f64, grid_i: ti.template(), skin: f64,
-                    has_bonds: ti.template(), particle: ti.template(), particle_const: ti.template(),
+                    has_bonds: ti.template(), group: ti.template(), by_index: ti.template(),
+                    particle: ti.template(), particle_const: ti.template(),
                     csr: ti.template(), bond_ab: ti.template(), cell_start: ti.template(),
                     cell_items: ti.template(), old_pair: ti.template(), old_vec: ti.template(),
                     old_start: ti.template(), new_pair: ti.template(), new_vec: ti.template()) -> ti.i32:
-    """The candidate pairs (i, j > i) of particle i: gap below the skin, not bonded, j in
-    the 27 cells around i's, in cell then list order. Returns how many; with ``write``
-    also stores them from row ``slot`` on (rows past the capacity are only counted), each
-    with the shear history and forces of the same pair in the old list."""
+    """The candidate pairs (i, j > i) of particle i: gap below the skin, not bonded, of i's
+    group, j in the 27 cells around i's, in cell then list order (then, with ``by_index``,
+    sorted by j). Returns how many; with ``write`` also stores them from row ``slot`` on
+    (rows past the capacity are only counted), each with the shear history and forces of
+    the same pair in the old list."""
     nx, ny, nz = grid_i[0], grid_i[1], grid_i[2]
     n_part = particle.shape[0]
     xi = particle[i, P_X]
@@ -188,7 +203,7 @@ def neighbour_pairs(i, write: ti.template(), slot, origin: vec3, h: f64, grid_i:
             cid = (a * ny + b) * nz + c3
             for k in range(cell_start[cid], cell_start[cid + 1]):
                 j = cell_items[k]
-                if j > i and (particle[j, P_X] - xi).norm() - ri - particle_const[j, PC_R] < skin:
+                if j > i and group[j] == group[i] and (particle[j, P_X] - xi).norm() - ri - particle_const[j, PC_R] < skin:
                     if not bonded(i, j, csr, bond_ab, n_part, has_bonds):
                         if ti.static(write):
                             row = slot + found
@@ -202,7 +217,28 @@ def neighbour_pairs(i, write: ti.template(), slot, origin: vec3, h: f64, grid_i:
                                         for q in ti.static(range(6)):
                                             new_vec[row, q] = old_vec[o, q]
                         found += 1
+    if ti.static(write and by_index):
+        sort_rows(slot, ti.min(found, new_pair.shape[0] - slot), new_pair, new_vec)
     return found
+
+
+@ti.func
+def sort_rows(slot, n_rows, new_pair: ti.template(), new_vec: ti.template()):
+    """Insertion sort of candidate rows slot..slot+n_rows-1 by partner index (column 1),
+    their history rows with them (a particle has a few candidates: runs at rebuilds only)."""
+    for a in range(1, n_rows):
+        b = slot + a
+        while b > slot:
+            if new_pair[b - 1, 1] <= new_pair[b, 1]:
+                break
+            j = new_pair[b, 1]
+            new_pair[b, 1] = new_pair[b - 1, 1]
+            new_pair[b - 1, 1] = j
+            for q in ti.static(range(6)):
+                v = new_vec[b, q]
+                new_vec[b, q] = new_vec[b - 1, q]
+                new_vec[b - 1, q] = v
+            b -= 1
 
 
 @ti.func
@@ -222,8 +258,9 @@ def make_build_wall_lists(hot):
 
     @ti.kernel
     def build_wall_lists(particle_const: hot.f2, wall_geom: nd_v3_2, wall_const: nd_f2, contact_const: nd_f,
-                         particle: hot.v3_2, wall: nd_v3_2, count: nd_i, wall_lists: nd_i):
-        """Candidate particle-wall pairs (within the skin of a wall's plane and panel), as
+                         group: nd_i, wall_group: nd_i, particle: hot.v3_2, wall: nd_v3_2, count: nd_i,
+                         wall_lists: nd_i):
+        """Candidate particle-wall pairs (within the skin of a wall's plane and panel, of the wall's group), as
         per-wall and per-particle lists in index order (serial: runs at rebuilds only).
         ``count`` (>= W + N) is scratch; the number of pairs found lands in count[0] when
         it exceeds the capacity (the caller then grows ``wall_lists``)."""
@@ -237,8 +274,8 @@ def make_build_wall_lists(hot):
             wall_lists[0] = 0
             for w in range(n_walls):
                 for i in range(n_part):
-                    if wall_candidate(particle[i, P_X], particle_const[i, PC_R] + skin, wall, wall_geom,
-                                      wall_const, w, skin):
+                    if group[i] == wall_group[w] and wall_candidate(particle[i, P_X], particle_const[i, PC_R] + skin,
+                                                                    wall, wall_geom, wall_const, w, skin):
                         if total < cap:
                             wall_lists[n_walls + 1 + total] = i
                         total += 1

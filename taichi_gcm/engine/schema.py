@@ -187,6 +187,11 @@ CRACKED_CONTACTS = ("bond", "surface")
 # the lab tests' default, chosen on the paper's specimens (docs/table2.md, "Where a cracked point
 # pushes again"); the engine's ModelBuilder.add_bonds keeps the paper's literal "bond" unless told
 DEFAULT_CRACKED_CONTACT = "surface"
+# order of each particle's unbonded-contact candidates (contacts.py): by partner "index"
+# (a run's bits independent of the search grid, the skin and the rebuild times), or the
+# "grid" scan order of the runs before session 10
+CONTACT_ORDERS = ("index", "grid")
+DEFAULT_CONTACT_ORDER = "index"
 # blow-up kinds: NaN/Inf; runaway motion; a bond whose normal turned by more than 60 deg
 # in one step (centres pushed through each other); a quasi-static particle with an
 # applied force and nothing to resist it

@@ -40,7 +40,7 @@ class Solver:
 
     def __init__(self, model: Model, state: State | None = None, sync_every: int = 200,
                  serial: bool | None = None, parallel_walls: bool | None = None, storage: str | None = None,
-                 field_layout: str | None = None):
+                 field_layout: str | None = None, contact_order: str | None = None):
         self.model = model
         self.state = state if state is not None else model.state()
         self.sync_every = int(sync_every)
@@ -70,6 +70,18 @@ class Solver:
             raise InputError(f"Solver: unknown field_layout {field_layout!r}; use aos or soa")
         self.field_layout = field_layout
         self.features = dataclasses.replace(model.features, serial=self.serial, parallel_walls=self.parallel_walls)
+        # each particle's contact candidates by partner index, or in grid-scan order (contacts.py)
+        from taichi_gcm.engine.schema import CONTACT_ORDERS, DEFAULT_CONTACT_ORDER
+        if contact_order is None:
+            contact_order = model.info.get("contact_order", DEFAULT_CONTACT_ORDER)
+        if contact_order not in CONTACT_ORDERS:
+            from taichi_gcm.errors import InputError
+            raise InputError(f"Solver: unknown contact_order {contact_order!r}; use one of {', '.join(CONTACT_ORDERS)}")
+        self.contact_order = contact_order
+        # the scene of each particle and wall (a batch's, engine/batch.py; 0 in a single scene):
+        # contacts and wall lists never cross scenes
+        self._groups = {k: to_nd(np.asarray(model.host.get(k, np.zeros(max(n, 1), np.int32)), np.int32), ti.i32)
+                        for k, n in (("particle_group", model.n_particles), ("wall_group", model.n_walls))}
         self._model_arrays = dict(model.nd)
         # walls whose plane position or panel extents the host sets (set_wall_geometry), and
         # the panel extents their lists were last built with (grown by WALL_GROWTH skins)
@@ -174,7 +186,8 @@ class Solver:
             new = {k: v for k, v in st.alloc_contacts(N, cap, self.features).items()}
             build_contacts(mn["particle_const"], mn["csr"], mn["bond_ab"], mn["contact_const"],
                            grid_f, grid_i, old["contact_pair"], old["contact_vec"], old["contact_start"],
-                           m.n_bonds > 0, st.nd["particle"], st.nd["flags"], cell_start, cell_items, count,
+                           m.n_bonds > 0, self._groups["particle_group"], self.contact_order == "index",
+                           st.nd["particle"], st.nd["flags"], cell_start, cell_items, count,
                            new["contact_pair"], new["contact_vec"], new["contact_start"], new["contact_csr"])
             flags = st.nd["flags"].to_numpy()
             total = int(new["contact_start"].to_numpy()[-1])
@@ -211,6 +224,7 @@ class Solver:
         while True:
             lists = to_nd(np.zeros(W + 1 + N + 1 + 2 * cap, np.int32), ti.i32)
             build_wall_lists(mn["particle_const"], mn["wall_geom"], wall_const, mn["contact_const"],
+                             self._groups["particle_group"], self._groups["wall_group"],
                              st.nd["particle"], st.nd["wall"], count, lists)
             total = int(count.to_numpy()[0])
             if total <= cap:

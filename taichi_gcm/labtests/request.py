@@ -11,7 +11,7 @@ from taichi_gcm.genesis.assembly import Assembly
 from taichi_gcm.errors import InputError
 from taichi_gcm.labtests import lab_test
 from taichi_gcm.engine.layouts import MAX_POINTS_PER_BOND
-from taichi_gcm.engine.schema import CRACKED_CONTACTS, DEFAULT_CRACKED_CONTACT
+from taichi_gcm.engine.schema import CONTACT_ORDERS, CRACKED_CONTACTS, DEFAULT_CONTACT_ORDER, DEFAULT_CRACKED_CONTACT
 from taichi_gcm.engine.materials import SET_ASSEMBLY, Material, parameter_set
 from taichi_gcm.labtests.loading import MEMBRANES, RATE_CONTROLS, LoadSettings
 from taichi_gcm.labtests.run import run_lab_test
@@ -32,6 +32,7 @@ class RunRequest:
     confinement_MPa: float = 0.0
     layout: str = "gcm5"
     cracked_contact: str = DEFAULT_CRACKED_CONTACT     # schema.CRACKED_CONTACTS (SPEC §2)
+    contact_order: str = DEFAULT_CONTACT_ORDER         # contacts.CONTACT_ORDERS ("grid": runs before session 10)
     rate: float | None = None
     alpha: float = 0.7
     stop_fraction: float = 0.7
@@ -133,6 +134,8 @@ def check_request(req: RunRequest, checkpoint_every: int | None = None) -> Check
         raise InputError(f"--layout {req.layout} has {points} points per bond, more than {MAX_POINTS_PER_BOND}")
     if req.cracked_contact not in CRACKED_CONTACTS:
         raise InputError(f"--cracked-contact must be one of {', '.join(CRACKED_CONTACTS)}, got {req.cracked_contact!r}")
+    if req.contact_order not in CONTACT_ORDERS:
+        raise InputError(f"--contact-order must be one of {', '.join(CONTACT_ORDERS)}, got {req.contact_order!r}")
     _finite_number("--alpha", req.alpha, 0.0, 1.0, hi_open=True, hint=" (local damping coefficient, default 0.7)")
     _finite_number("--confinement", req.confinement_MPa, 0.0, hint=" MPa")
     if req.rate is not None:
@@ -251,13 +254,7 @@ def run_request(req: RunRequest, out_dir, progress: bool = False, checkpoint_eve
     ``check_run`` returned for these arguments (the caller checked them already)."""
     if checked is None:
         checked = check_run(req, out_dir, checkpoint_every, snapshot_every, overwrite)
-    assembly = load_assembly(checked.assembly_name)
-    checked.load.validate(req.test, assembly.geometry)
-    scene_settings = SceneSettings(layout=req.layout, alpha=req.alpha, cracked_contact=req.cracked_contact,
-                                   energy=bool(req.energy))
-    scene = build_scene(req.test, assembly.x, assembly.r, assembly.edges, assembly.geometry, checked.material,
-                        scene_settings)
-    label = dict(params=checked.material.name, assembly=checked.assembly_name)
+    assembly, scene_settings, scene, label = request_scene(req, checked)
     prov = collect(command or provenance_command(call_repr("taichi_gcm.labtests.request.run_request", req)),
                    checked.material)
     checkpointer = None
@@ -271,10 +268,22 @@ def run_request(req: RunRequest, out_dir, progress: bool = False, checkpoint_eve
     with claim_fresh(out_dir, overwrite, note=f"{req.test} run") if out_dir is not None else nullcontext():
         return run_lab_test(scene, checked.load, out_dir, label=label, progress=progress, checkpointer=checkpointer,
                             snapshot_every=snapshot_every or 0, provenance=prov,
-                            extra=_study_bound(scene, checked.load, checked.assembly_name))
+                            extra=study_bound(scene, checked.load, checked.assembly_name))
 
 
-def _study_bound(scene, load: LoadSettings, assembly_name: str | None) -> dict:
+def request_scene(req: RunRequest, checked: CheckedRequest):
+    """(assembly, scene settings, LabScene, label) of a checked request: the assembly made or
+    loaded, the rate checked against its size, the scene built."""
+    assembly = load_assembly(checked.assembly_name)
+    checked.load.validate(req.test, assembly.geometry)
+    scene_settings = SceneSettings(layout=req.layout, alpha=req.alpha, cracked_contact=req.cracked_contact,
+                                   energy=bool(req.energy), contact_order=req.contact_order)
+    scene = build_scene(req.test, assembly.x, assembly.r, assembly.edges, assembly.geometry, checked.material,
+                        scene_settings)
+    return assembly, scene_settings, scene, dict(params=checked.material.name, assembly=checked.assembly_name)
+
+
+def study_bound(scene, load: LoadSettings, assembly_name: str | None) -> dict:
     """result.json's ``study_error_bound``: what the committed study found for the settings of
     this scene (its layout and damping) and load (its rate and rate control)."""
     m = scene.model
@@ -340,7 +349,8 @@ def _resume_run(run_dir, progress: bool = False, say=None, stop: dict | None = N
     try:
         r = ckpt.meta["recipe"]
         material = Material(**r["material"])
-        settings = SceneSettings(**r["scene"])
+        # a checkpoint of before the contact order existed continues in the order it ran with
+        settings = SceneSettings(**{"contact_order": "grid", **r["scene"]})
         changed = {k: (r["load"].get(k), v) for k, v in stop.items() if r["load"].get(k) != v}
         r["load"].update(stop)
         load = LoadSettings(**r["load"])
@@ -378,4 +388,4 @@ def _resume_run(run_dir, progress: bool = False, say=None, stop: dict | None = N
                                                                                 str(run_dir))), ckpt.step)
     return run_lab_test(scene, load, run_dir, label=r["label"], progress=progress, checkpointer=checkpointer,
                         resume=ckpt, snapshot_every=int(r.get("snapshot_every", 0)), provenance=r["provenance"],
-                        extra=_study_bound(scene, load, r["label"].get("assembly")))
+                        extra=study_bound(scene, load, r["label"].get("assembly")))

@@ -24,7 +24,7 @@ def assemble_result(scene, load, solver, history, wall_s: float, status: str, la
     res = dict(test=lab.name, params=label.get("params", m.material.name if m.material else None),
                assembly=label.get("assembly"), n_particles=m.n_particles, n_bonds=m.n_bonds,
                points_per_bond=m.n_points, layout=m.layout_name,
-               cracked_contact=m.features.bond_law.cracked_contact,
+               cracked_contact=m.features.bond_law.cracked_contact, contact_order=solver.contact_order,
                confinement_MPa=load.confinement / 1e6, steps=solver.state.step, wall_s=wall_s,
                cracks_tension=ten, cracks_shear=she, status=status,
                rate_m_per_step=load.rate_for(lab), alpha=m.alpha, mode=m.mode,

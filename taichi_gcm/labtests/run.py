@@ -42,7 +42,7 @@ def run_lab_test(scene: LabScene, load: LoadSettings = LoadSettings(), out_dir=N
 def _run_lab_test(scene: LabScene, load: LoadSettings = LoadSettings(), out_dir=None,
                   label: dict | None = None, progress: bool = False, snapshot_every: int = 0,
                   checkpointer=None, resume=None, provenance: dict | None = None,
-                  extra: dict | None = None) -> dict:
+                  extra: dict | None = None, solver=None) -> dict:
     """Run the scene's protocol; write the run directory if ``out_dir``; return result.
 
     ``checkpointer`` (taichi_gcm.labtests.checkpoint.Checkpointer) writes the whole state every
@@ -51,7 +51,8 @@ def _run_lab_test(scene: LabScene, load: LoadSettings = LoadSettings(), out_dir=
     ``progress``: a bar or plain lines on stderr (taichi_gcm.progress); ``out_dir/run.log``
     gets the plain lines either way. ``provenance`` (taichi_gcm.provenance.collect; made
     here when None) goes into result.json, and so do the ``extra`` fields (the caller's
-    knowledge of the run, e.g. the request's ``study_error_bound``).
+    knowledge of the run, e.g. the request's ``study_error_bound``). ``solver``: what steps the
+    scene (default a Solver of its own; a batch's scene view, labtests/batch.py).
     ``snapshot_every`` N > 0 saves the particle state every N loading steps (and at the
     start of loading) to ``out_dir/snapshots/step_XXXXXXXX.npz`` (runio.SnapshotWriter).
     """
@@ -68,7 +69,8 @@ def _run_lab_test(scene: LabScene, load: LoadSettings = LoadSettings(), out_dir=
         if resume is None:
             clear(out / CKPT_DIR)                   # an earlier run's checkpoints would mislead a resume
             clear_snapshots(out)
-    solver = Solver(scene.model, sync_every=load.record_every)
+    if solver is None:
+        solver = Solver(scene.model, sync_every=load.record_every)
     history = HistoryWriter(out / "history.csv" if out is not None else None)
     if provenance is None:
         provenance = collect(command(call_repr("taichi_gcm.labtests.run.run_lab_test", scene.test, load)),

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from taichi_gcm.engine.builder import ModelBuilder
+from taichi_gcm.engine.schema import DEFAULT_CONTACT_ORDER
 from taichi_gcm.errors import InputError
 from taichi_gcm.labtests import LAB_TESTS, LabTest, lab_test
 from taichi_gcm.engine.materials import Material
@@ -48,6 +49,8 @@ class SceneSettings:
     cracked_contact : where a cracked point of a gapped pair pushes again, "bond" or
                       "surface" (SPEC §2, engine.laws.CRACKED_CONTACTS)
     energy          : compile in the energy budget (engine/energy.py)
+    contact_order   : each particle's unbonded contacts by partner "index" or in "grid" scan
+                      order (engine/contacts.py; "grid": the runs before session 10)
     """
 
     layout: str = "gcm5"
@@ -60,6 +63,7 @@ class SceneSettings:
     seed: int = 0
     cracked_contact: str = DEFAULT_CRACKED_CONTACT
     energy: bool = False
+    contact_order: str = DEFAULT_CONTACT_ORDER
 
 
 @dataclass
@@ -110,7 +114,7 @@ def build_scene(test: str | LabTest, x, r, edges, geometry: dict, material: Mate
         n_s, n_l = settings.membrane_sectors, settings.membrane_levels
         shape = dict(panel_level=np.repeat(np.arange(n_l), n_s), membrane_sectors=n_s, membrane_levels=n_l)
     model = b.finalize(mode=settings.mode, alpha=settings.alpha, servo=lab.membrane,
-                       contacts=settings.contacts, energy=settings.energy)
+                       contacts=settings.contacts, energy=settings.energy, contact_order=settings.contact_order)
     return LabScene(test=lab.name, model=model, bottom=bottom, top=top, membrane=np.array(membrane, int),
                     panel_area=np.array(areas), geometry=dict(geometry), height0=z_high - z_low,
                     info=info, **shape)

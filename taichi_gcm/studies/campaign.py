@@ -191,6 +191,7 @@ def finished_result(req: RunRequest, run_dir) -> dict | None:
             and res.get("test") == req.test and res.get("params") == req.params.split(":")[-1]
             and res.get("assembly") == req.assembly and res.get("layout") == req.layout
             and res.get("cracked_contact", "bond") == req.cracked_contact
+            and res.get("contact_order", "grid") == req.contact_order
             and res.get("load_settings", {}).get("membrane", "fixed") == req.membrane
             and res.get("rate_control", "fixed") == req.rate_control
             and (not lab_test(req.test).membrane or _iso_settle(res) == req.iso_settle)
