@@ -303,7 +303,7 @@ def _calibrate(args) -> int:
     s = settings_from(args)
     out = check_out_dir(_out_dir(args.out))
     run_calibration(s, out, workers=args.workers, scheduler=args.scheduler, threads=args.threads,
-                    overwrite=args.overwrite)
+                    overwrite=args.overwrite, batch=args.batch)
     print((out / "calibration.md").read_text())
     return EXIT_OK
 

@@ -49,6 +49,9 @@ def add_parser(sub, positive) -> None:
     cal.add_argument("--workers", type=positive(int, "--workers"), default=1)
     cal.add_argument("--threads", type=positive(int, "--threads"), default=None, help="Taichi threads per run")
     cal.add_argument("--scheduler", default=None, help="Dask scheduler address (tcp://host:8786)")
+    cal.add_argument("--batch", type=positive(int, "--batch"), default=1,
+                     help="step an evaluation's runs that can share a kernel together (its uniaxial and "
+                     "Brazilian tests; its triaxials), the same numbers as alone; for a GPU (docs/performance.md)")
 
 
 def _mpa(text: str, flag: str) -> tuple:

@@ -17,6 +17,10 @@ def add_parser(sub, positive) -> None:
                     "other settings (refused otherwise; finished runs of the same settings are always reused)")
     t2.add_argument("--workers", type=positive(int, "--workers"), default=1)
     t2.add_argument("--scheduler", default=None, help="Dask scheduler address (tcp://host:8786)")
+    t2.add_argument("--batch", type=positive(int, "--batch"), default=1,
+                    help="step up to this many runs that can share a kernel together, one launch per step "
+                    "(a set's triaxials; its uniaxial and Brazilian tests); the same numbers as alone. For a GPU: "
+                    "on the CPU it does not pay (docs/performance.md, 'Many specimens at once')")
     t2.add_argument("--confinements", default="5,10,20,40", help="triaxial confinements, MPa")
     t2.add_argument("--assembly", default=None, help="cylinder assembly for every set (default: each set's)")
     t2.add_argument("--disc", default=None, help="Brazilian disc assembly for every set")
@@ -43,7 +47,8 @@ def run(args, out_dir) -> int:
     from taichi_gcm.labtests.request import check_out_dir
     check_campaign(settings, args.workers, args.scheduler)  # every run's inputs, before the first starts
     check_out_dir(out_dir(args.out))
-    table = run_campaign(settings, args.out, workers=args.workers, scheduler=args.scheduler, overwrite=args.overwrite)
+    table = run_campaign(settings, args.out, workers=args.workers, scheduler=args.scheduler, overwrite=args.overwrite,
+                         batch=args.batch)
     try:
         from taichi_gcm.render import plot_envelope
         for name, row in table["sets"].items():

@@ -109,7 +109,7 @@ def test_strain_caps_default_per_test_and_a_shorter_capped_run_is_redone(tmp_pat
     assert LoadSettings(max_strain=0.01).max_strain_for("triaxial") == 0.01
     req = RunRequest(test="triaxial", params="GCM-A1", assembly="small", confinement_MPa=40.0, rate=1e-8)
     base = dict(test="triaxial", params="GCM-A1", assembly="small", layout="gcm5", confinement_MPa=40.0,
-                rate_m_per_step=1e-8, alpha=0.7, cracked_contact=req.cracked_contact)
+                rate_m_per_step=1e-8, alpha=0.7, cracked_contact=req.cracked_contact, contact_order=req.contact_order)
     for status, cap, reused in [("strain cap", 0.02, False), ("strain cap", 0.06, True),
                                 ("strain cap", 0.08, True), ("post-peak", 0.02, True)]:
         (tmp_path / "result.json").write_text(json.dumps(dict(base, status=status,
@@ -120,13 +120,14 @@ def test_strain_caps_default_per_test_and_a_shorter_capped_run_is_redone(tmp_pat
                                                                              iso_settle=None))))
     assert finished_result(replace(req, max_strain=0.02), tmp_path) is not None
     # other model or loading choices are other runs: a fixed membrane (or a run from before
-    # the membrane followed), the other cracked contact, adaptive loading, an isotropic stage
-    # that also waited for the creep to stop (iso_settle; null or absent: inf, the default)
+    # the membrane followed), the other cracked contact, the grid's contact order, adaptive loading,
+    # an isotropic stage that also waited for the creep to stop (iso_settle; null or absent: inf)
     assert req.cracked_contact == "surface"
     follow = dict(max_strain=0.06, membrane="follow", iso_settle=None)
     for other in (dict(load_settings=dict(max_strain=0.06)),
                   dict(load_settings=dict(follow, membrane="fixed")),
                   dict(load_settings=follow, cracked_contact="bond"),
+                  dict(load_settings=follow, contact_order="grid"),
                   dict(load_settings=follow, rate_control="adaptive"),
                   dict(load_settings=dict(follow, iso_settle=0.02))):
         (tmp_path / "result.json").write_text(json.dumps(dict(base, status="post-peak", **other)))
@@ -153,3 +154,27 @@ def test_secant_friction_angles_show_a_bent_envelope():
             dict(peak_MPa=20.0, sigma_t_MPa=20.0, wall_s=1.0, steps=10, assembly="x", status="post-peak")]
     md = format_markdown(summarise(settings, plan(settings), fake))
     assert "0-10 MPa 30.0°" in md and "10-40 MPa" in md
+
+
+def test_units_group_the_runs_that_can_share_a_kernel():
+    from taichi_gcm.studies.campaign import units
+    runs = plan(CampaignSettings(sets=("GCM-A1", "GCM-B1"), confinements_MPa=(5.0, 10.0, 20.0)))
+    tests = [(r.params, r.test) for r in runs]
+    assert units(runs, 1) == [[i] for i in range(len(runs))]
+    got = units(runs, 4)
+    assert sorted(i for u in got for i in u) == list(range(len(runs)))          # every run once
+    for u in got:                                 # one set; triaxials apart from the unconfined tests
+        assert len({tests[i][0] for i in u}) == 1 and len({tests[i][1] == "triaxial" for i in u}) == 1
+    assert sorted(len(u) for u in got) == [2, 2, 3, 3]
+    assert [len(u) for u in units(runs, 2) if tests[u[0]][1] == "triaxial"] == [2, 1, 2, 1]
+
+
+def test_a_batched_campaign_gives_the_same_table(tmp_path, pool_campaign):
+    """``batch=2``: the set's uniaxial and Brazilian tests step together (the triaxial alone):
+    every number of the table as the pool's runs one by one."""
+    table = run_campaign(CampaignSettings(**QUICK), tmp_path, batch=2, log=lambda *_: None)
+    pool = pool_campaign[1]["sets"]["GCM-A1"]
+    for key in ("qu_MPa", "sigma_t_MPa", "E_GPa", "nu", "phi_deg", "c_MPa"):
+        assert repr(table["sets"]["GCM-A1"][key]) == repr(pool[key])
+    res = json.loads((tmp_path / "GCM-A1-brazilian" / "result.json").read_text())
+    assert res["batch"] == dict(scenes=2, index=1)

@@ -182,6 +182,7 @@ class RunEvaluator:
     threads: int | None = None
     log: object = print
     overwrite: bool = False
+    batch: int = 1                      # campaign.execute_runs: runs that can share a kernel, together
     _ready: bool = field(default=False, repr=False)
 
     def _prepare(self):
@@ -215,7 +216,7 @@ class RunEvaluator:
         fresh = [finished_result(r, d) is None for r, d in zip(all_runs, all_dirs)]
         cmd = command(call_repr("taichi_gcm.studies.calibrate.run_calibration", str(self.out)))
         results = execute_runs(all_runs, all_dirs, self.workers, self.scheduler, self.threads, self.log,
-                               self.overwrite, cmd)
+                               self.overwrite, cmd, self.batch)
         out, i = [], 0
         for camp, runs, dirs in plans:
             mine, new = results[i:i + len(runs)], sum(fresh[i:i + len(runs)])
@@ -357,23 +358,26 @@ def search(evals: Evaluations, s: CalibrationSettings, log=print) -> str:
 
 
 def run_calibration(s: CalibrationSettings, out_dir, workers: int = 1, scheduler: str | None = None,
-                    threads: int | None = None, log=print, overwrite: bool = False, evaluator=None) -> dict:
+                    threads: int | None = None, log=print, overwrite: bool = False, evaluator=None,
+                    batch: int = 1) -> dict:
     """Calibrate (module docstring); write OUT/calibration.json and calibration.md after every
     batch; return the record. ``evaluator``: jobs -> macros (RunEvaluator by default; a test
-    gives a closed form). ``out_dir`` is locked while it runs (rundir)."""
+    gives a closed form). ``out_dir`` is locked while it runs (rundir). ``batch`` > 1: an
+    evaluation's runs that can share a kernel step together (campaign.execute_runs)."""
     space = check_calibration(s, workers, scheduler, threads)
     check_campaign_dir(out_dir, overwrite)
     with locked(out_dir, note="calibration"):
-        return _run_calibration(s, space, Path(out_dir), workers, scheduler, threads, log, overwrite, evaluator)
+        return _run_calibration(s, space, Path(out_dir), workers, scheduler, threads, log, overwrite, evaluator,
+                                batch)
 
 
-def _run_calibration(s, space, out, workers, scheduler, threads, log, overwrite, evaluator) -> dict:
+def _run_calibration(s, space, out, workers, scheduler, threads, log, overwrite, evaluator, batch=1) -> dict:
     from taichi_gcm.studies import calibrate_report as report
     out.mkdir(parents=True, exist_ok=True)
     threads = threads or max(1, (os.cpu_count() or 1) // max(workers, 1))
     runs = s.runs()
     custom = evaluator
-    evaluator = evaluator or RunEvaluator(s, out, runs, workers, scheduler, threads, log, overwrite)
+    evaluator = evaluator or RunEvaluator(s, out, runs, workers, scheduler, threads, log, overwrite, batch)
     t0, cpu0 = time.time(), _cpu_s()
     n = len(space.names)
     record = dict(command=command(call_repr("taichi_gcm.studies.calibrate.run_calibration", str(out))),
@@ -403,7 +407,7 @@ def _run_calibration(s, space, out, workers, scheduler, threads, log, overwrite,
         record["sensitivity"] = report.sensitivity(evals, best, rows, steps)
     record["verify"] = []
     for vruns in s.verify_runs():
-        vev = custom or RunEvaluator(s, out, vruns, workers, scheduler, threads, log, overwrite)
+        vev = custom or RunEvaluator(s, out, vruns, workers, scheduler, threads, log, overwrite, batch)
         row = Evaluations(out, space, s.targets, vev, vruns, 1, log).batch([best["u"]], "verify")[0]
         record["verify"].append(dict(assembly=vruns["assembly"], disc=vruns["disc"],
                                      confinements_MPa=vruns["confinements_MPa"],

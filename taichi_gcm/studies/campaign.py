@@ -129,35 +129,70 @@ def run_dir_name(req: RunRequest) -> str:
     return f"{req.params.split(':')[-1]}-{req.test}{tail}"
 
 
-def _worker(req: RunRequest, out_dir: str, threads: int, command=None) -> dict:
-    """One run in a worker process (initialises Taichi there); its directory was checked
-    by the campaign (``_execute``)."""
+def _worker(reqs, out_dirs, threads: int, command=None) -> list[dict]:
+    """One unit of work in a worker process (initialises Taichi there): a run, or a batch of
+    runs stepped together (``run_unit``); their directories were checked by the campaign."""
     from taichi_gcm.engine.backend import init
-    from taichi_gcm.labtests.request import run_request
     init("cpu", threads=threads)
-    return run_request(req, out_dir, overwrite=True, command=command)
+    return run_unit(reqs, out_dirs, command)
+
+
+def run_unit(reqs, out_dirs, command=None) -> list[dict]:
+    """One request alone (``request.run_request``), or several on one batch
+    (``labtests.batch.run_requests``: each scene's numbers are its run alone's); the first
+    failure is raised once every scene of the batch has ended."""
+    if len(reqs) == 1:
+        from taichi_gcm.labtests.request import run_request
+        return [run_request(reqs[0], out_dirs[0], overwrite=True, command=command)]
+    from taichi_gcm.labtests.batch import run_requests
+    results = run_requests(list(reqs), list(out_dirs), overwrite=True, command=command)
+    for res in results:
+        if isinstance(res, BaseException):
+            raise res
+    return results
+
+
+def batch_key(req: RunRequest) -> tuple:
+    """What the scenes of one batch must share (engine/batch.check_batchable), read off a
+    request: the parameter set (bond law and contact material), layout, cracked contact,
+    contact order, damping, record interval and whether the test has a servo membrane."""
+    return (req.params, req.layout, req.cracked_contact, req.contact_order, req.alpha, req.record_every,
+            lab_test(req.test).membrane)
+
+
+def units(runs, batch: int) -> list[list[int]]:
+    """The runs (indices) in units of work: up to ``batch`` runs of one ``batch_key`` each, in
+    the order of their first run; a run with the energy budget (not batchable) alone."""
+    groups: dict = {}
+    for i, r in enumerate(runs):
+        key = ("alone", i) if batch <= 1 or r.energy or r.contact_order != "index" else batch_key(r)
+        groups.setdefault(key, []).append(i)
+    return [idx[j:j + batch] for idx in groups.values() for j in range(0, len(idx), max(batch, 1))]
 
 
 def run_campaign(settings: CampaignSettings, out_dir, workers: int = 1, scheduler: str | None = None,
-                 log=print, overwrite: bool = False) -> dict:
+                 log=print, overwrite: bool = False, batch: int = 1) -> dict:
     """Run every test of the campaign; write table2.json and table2.md; return the table.
 
     A restarted campaign reuses the finished runs of the same requests in ``out_dir`` and
     redoes unfinished ones; a run directory holding a finished run of other settings is
-    refused unless ``overwrite``. ``out_dir`` is locked while the campaign runs (rundir)."""
+    refused unless ``overwrite``. ``out_dir`` is locked while the campaign runs (rundir).
+    ``batch`` > 1: up to that many runs that can share a kernel (a set's triaxials; its
+    uniaxial and Brazilian tests) step together on one batch, with the same numbers
+    (docs/performance.md, "Many specimens at once": on this project's CPU it does not pay)."""
     check_campaign_dir(out_dir, overwrite)
     with locked(out_dir, note="table2 campaign"):
-        return _run_campaign(settings, Path(out_dir), workers, scheduler, log, overwrite)
+        return _run_campaign(settings, Path(out_dir), workers, scheduler, log, overwrite, batch)
 
 
-def _run_campaign(settings, out, workers, scheduler, log, overwrite) -> dict:
+def _run_campaign(settings, out, workers, scheduler, log, overwrite, batch=1) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     runs = plan(settings)
     for name in sorted({r.assembly for r in runs}):               # genesis once, here
         load_assembly(name)
     t0 = time.time()
     threads = max(1, (os.cpu_count() or 1) // max(workers, 1))
-    results = _execute(runs, out, workers, scheduler, threads, log, overwrite)
+    results = _execute(runs, out, workers, scheduler, threads, log, overwrite, batch)
     table = summarise(settings, runs, results)
     table["campaign_wall_s"] = time.time() - t0
     table["settings"] = asdict(settings)
@@ -204,24 +239,28 @@ def finished_result(req: RunRequest, run_dir) -> dict | None:
     return res if same else None
 
 
-def _execute(runs, out, workers, scheduler, threads, log, overwrite=False):
+def _execute(runs, out, workers, scheduler, threads, log, overwrite=False, batch=1):
     cmd = command(call_repr("taichi_gcm.studies.campaign.run_campaign", str(out)))
     return execute_runs(runs, [str(out / run_dir_name(r)) for r in runs], workers, scheduler, threads, log,
-                        overwrite, cmd)
+                        overwrite, cmd, batch)
 
 
-def execute_runs(runs, dirs, workers, scheduler, threads, log, overwrite=False, cmd=None) -> list[dict]:
+def execute_runs(runs, dirs, workers, scheduler, threads, log, overwrite=False, cmd=None,
+                 batch: int = 1) -> list[dict]:
     """Each request of ``runs`` into its directory of ``dirs``: a finished run of the same
     request there is reused (``finished_result``), the rest run in one go (process pool,
-    Dask, or this process); a directory holding a finished run of other settings is refused
-    before any run starts unless ``overwrite``. Returns the result dicts in order."""
+    Dask, or this process), ``batch`` > 1 of them at a time on one batch where they can share
+    a kernel (``units``; the same numbers as alone); a directory holding a finished run of
+    other settings is refused before any run starts unless ``overwrite``. Returns the result
+    dicts in order."""
     done = {i: finished_result(r, d) for i, (r, d) in enumerate(zip(runs, dirs))}
     done = {i: res for i, res in done.items() if res is not None}
     for i in sorted(done):
         log(f"reused {run_dir_name(runs[i])}: a finished run of the same request is in {dirs[i]}")
     todo = [i for i in range(len(runs)) if i not in done]
     stale_results([dirs[i] for i in todo], overwrite)           # before any run starts
-    fresh = _execute_all([runs[i] for i in todo], [dirs[i] for i in todo], workers, scheduler, threads, log, cmd)
+    fresh = _execute_all([runs[i] for i in todo], [dirs[i] for i in todo], workers, scheduler, threads, log, cmd,
+                         batch)
     done.update(zip(todo, fresh))
     return [done[i] for i in range(len(runs))]
 
@@ -233,31 +272,36 @@ def run_or_reuse(req: RunRequest, run_dir, overwrite: bool = False, log=lambda *
     return execute_runs([req], [str(run_dir)], 1, None, None, log, overwrite)[0]
 
 
-def _execute_all(runs, dirs, workers, scheduler, threads, log, cmd=None):
+def _execute_all(runs, dirs, workers, scheduler, threads, log, cmd=None, batch: int = 1):
     if not runs:
         return []
+    work = units(runs, batch)
+    args = [([runs[i] for i in u], [dirs[i] for i in u]) for u in work]
+
+    def done(unit, unit_results):
+        for i, res in zip(unit, unit_results):
+            log(f"done {run_dir_name(runs[i])}: peak {res.get('peak_MPa', float('nan')):.1f} MPa "
+                f"({res['wall_s']:.0f} s)" + (f", batch of {len(unit)}" if len(unit) > 1 else ""))
+        return unit_results
+
     if scheduler:
         try:
             from dask.distributed import Client
         except ImportError:
             raise InputError("--scheduler needs the dask extra: pip install 'taichi-gcm[dask]'") from None
         with Client(scheduler) as client:
-            futures = [client.submit(_worker, r, d, threads, cmd, pure=False) for r, d in zip(runs, dirs)]
-            results = client.gather(futures)
+            futures = [client.submit(_worker, r, d, threads, cmd, pure=False) for r, d in args]
+            unit_results = client.gather(futures)
     elif workers > 1:
         with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-            futures = [pool.submit(_worker, r, d, threads, cmd) for r, d in zip(runs, dirs)]
-            results = []
-            for r, f in zip(runs, futures):
-                results.append(f.result())
-                log(f"done {run_dir_name(r)}: peak {results[-1].get('peak_MPa', float('nan')):.1f} MPa")
+            futures = [pool.submit(_worker, r, d, threads, cmd) for r, d in args]
+            unit_results = [done(u, f.result()) for u, f in zip(work, futures)]
     else:
-        from taichi_gcm.labtests.request import run_request
-        results = []
-        for r, d in zip(runs, dirs):
-            results.append(run_request(r, d, overwrite=True, command=cmd))
-            log(f"done {run_dir_name(r)}: peak {results[-1].get('peak_MPa', float('nan')):.1f} MPa "
-                f"({results[-1]['wall_s']:.0f} s)")
+        unit_results = [done(u, run_unit(r, d, cmd)) for u, (r, d) in zip(work, args)]
+    results: list = [None] * len(runs)
+    for u, res in zip(work, unit_results):
+        for i, one in zip(u, res):
+            results[i] = one
     return results
 
 
