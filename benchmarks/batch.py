@@ -2,7 +2,7 @@
 
     python -m benchmarks.batch                              # small, K = 1 2 4 8, this process's threads
     python -m benchmarks.batch --assembly tiny --sizes 1 4 16 --threads 1
-    python -m benchmarks.batch --arch cuda --sizes 1 8 32 128   # where a GPU is (benchmarks/gpu_check.sh)
+    python -m benchmarks.batch --arch cuda --sizes 1 8 32 128   # where a GPU is (also run by cuda_check)
 
 Each configuration builds K uniaxial scenes of one assembly (GCM-A1, seeds 0..K-1, the
 platen at the paper's rate), runs 200 untimed warm-up steps (compilation, first contact
@@ -100,6 +100,11 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     from taichi_gcm.engine.backend import current_arch, init
     init(a.arch, threads=a.threads)
+    import taichi as ti
+    running = ti.lang.impl.current_cfg().arch
+    if running != getattr(ti, a.arch):            # Taichi falls back to the CPU silently: not a GPU number
+        print(f"no {a.arch} device: Taichi runs on {running}", file=sys.stderr)
+        return 3
     records = []
     for k in a.sizes:
         records.append(measure(a.assembly, k, a.seconds, a.repeats))

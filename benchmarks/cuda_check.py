@@ -2,7 +2,8 @@
 
     python -m benchmarks.cuda_check [--steps 500] [--specimen coarse] [--no-bench]
 
-Run it whenever a CUDA machine is available (the CPU stays the default and the test
+Then the batch benchmark (``benchmarks.batch``: 1, 8 and 32 small specimens in one batch against
+one at a time). Run it whenever a CUDA machine is available (the CPU stays the default and the test
 backend). Exit codes: 0 agreement (and benchmark printed), 1 disagreement beyond the
 tolerance, 3 no CUDA device (Taichi would silently fall back to the CPU: refused here).
 
@@ -102,6 +103,9 @@ def main(argv=None) -> int:
                 else:
                     print(f"{args.arch} {spec} {layout}: {rec['steps_per_s']:.1f} steps/s, "
                           f"{rec['ns_per_bond_point']:.2f} ns/bond point, {rec['n_particles']:,} particles")
+        # a batch of small specimens (what one small specimen cannot do: fill a GPU), its own process
+        subprocess.call([sys.executable, "-m", "benchmarks.batch", "--arch", args.arch, "--assembly", "small",
+                         "--sizes", "1", "8", "32", "--seconds", "2", "--repeats", "1"], cwd=ROOT, env=env)
     return 0 if ok else 1
 
 

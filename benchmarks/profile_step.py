@@ -69,7 +69,7 @@ def main(argv=None) -> int:
     @ti.kernel
     def k_contact(contact_pair: nd_i2, contact_const: nd_f, particle_const: h.f2, particle: h.v3_2,
                   dt: ti.f64, flags: nd_i, contact_vec: nd_v3_2):
-        contact_phase(contact_pair, contact_const, particle_const, particle, dt, False, flags, contact_vec)
+        contact_phase(contact_pair, contact_const, particle_const, particle, dt, False, False, flags, contact_vec)
 
     d = specimen(args.specimen)
     geometry = {"kind": "cylinder", "diameter": float(d["diameter"]), "height": float(d["height"])}
