@@ -221,8 +221,10 @@ def test_every_piece_of_run_state_is_checkpointed_or_derived(tiny):
     sv.step(50)
     assert set(vars(sv)) == {"model", "state", "sync_every", "serial", "parallel_walls", "storage",
                              "field_layout", "rebuilds", "overruns", "_reconstructed", "features", "_model_arrays",
-                             "_wall_followed", "_wall_reach"}
+                             "_wall_followed", "_wall_reach", "contact_order", "_groups"}
     # serial, parallel_walls, storage, field_layout: derived (size, arch; same bits either way);
+    # contact_order: the Model's (its info, from the recipe's scene settings); _groups: the Model's
+    # particle and wall groups (all 0 unless a batch's);
     # features: the Model's plus serial and parallel_walls; _model_arrays: the Model's arrays
     # (but wall_const once set_wall_geometry changed it: stored with _wall_followed and
     # _wall_reach, Solver.wall_geometry, as solver/wall_*)
