@@ -10,7 +10,7 @@ reference, and once per fast path, in this process, one after the other, with th
 thread count; the run directories stay under ``--out`` and a restarted call reuses the
 finished runs of the same settings (``studies.campaign.finished_result``), keeping their own
 wall times. Fast paths (``FAST_PATHS``): ``adaptive`` (``--rate-control adaptive`` at the
-paper's rate), ``x4`` (the fixed rate 4x the paper's: docs/study.md's converged fast rate),
+paper's rate), ``x2`` and ``x4`` (fixed rates 2x and 4x the paper's; x4: docs/study.md's converged fast rate),
 ``x4-adaptive`` (both).
 
 Printed per case and path: steps, wall seconds and their ratio to the reference, and each
@@ -32,6 +32,7 @@ QUANTITIES = {"uniaxial": ("E_GPa", "nu", "peak_MPa", "strain_at_peak", "cracks_
               "triaxial": ("E_GPa", "nu", "peak_MPa", "strain_at_peak", "cracks_at_peak"),
               "brazilian": ("sigma_t_MPa", "strain_at_peak", "cracks_at_peak")}
 FAST_PATHS = {"adaptive": dict(rate_multiple=1.0, rate_control="adaptive"),
+              "x2": dict(rate_multiple=2.0, rate_control="fixed"),
               "x4": dict(rate_multiple=4.0, rate_control="fixed"),
               "x4-adaptive": dict(rate_multiple=4.0, rate_control="adaptive")}
 CASES = ("uniaxial:coarse", "uniaxial:fine", "brazilian:brazilian-coarse", "triaxial:coarse:10")

@@ -84,16 +84,19 @@ def build_parser() -> argparse.ArgumentParser:
                      "default: a run's bits do not depend on the search grid) or grid (the cell-scan order "
                      "of the runs before session 10, to repeat them bit for bit); docs/engine.md")
     run.add_argument("--rate", type=_positive(float, "--rate"), default=None,
-                     help="platen speed, m per step (default the paper's: "
-                     + "; ".join(f"{t.name} {t.rate:g}" for t in LAB_TESTS.values()) + ")")
+                     help="platen speed, m per step, a fixed rate (default the test's: "
+                     + "; ".join(f"{t.name} {t.default_rate:g}" + (f" ({t.default_rate_multiple:g}x the paper's)"
+                                 if t.default_rate_multiple != 1 else f" (the paper's, {t.default_rate_control})")
+                                 for t in LAB_TESTS.values()) + "; docs/performance.md)")
     run.add_argument("--allow-fast-rate", action="store_true",
                      help="run a rate above 20x the paper's (refused otherwise: rate-dependent results)")
     run.add_argument("--membrane", default="follow", choices=("follow", "fixed"),
                      help="triaxial membrane: follow (panels follow the platens and hold the confinement on "
                      "their contacted area, the default) or fixed (the panels of the runs before issue 16)")
-    run.add_argument("--rate-control", default="fixed", choices=("fixed", "adaptive"),
-                     help="fixed: the platen at --rate throughout (default); adaptive: up to 8x --rate while the "
-                     "specimen is quiet and balanced, --rate from its first crack on (docs/performance.md)")
+    run.add_argument("--rate-control", default=None, choices=("fixed", "adaptive"),
+                     help="fixed: the platen at --rate throughout; adaptive: up to 8x --rate while the specimen is "
+                     "quiet and balanced, --rate from its first crack on (docs/performance.md). Default: the test's "
+                     "(adaptive for brazilian, fixed for the cylinder tests) without --rate, fixed with it")
     run.add_argument("--iso-settle", type=float, default=float("inf"),
                      help="triaxial isotropic stage: it also waits until the platens and panels creep slower than "
                      "this fraction of the loading's axial strain rate (e.g. 0.02; default inf: the force tolerance "

@@ -17,6 +17,11 @@ class LabTest:
     name            : the name users type (``taichi-gcm run NAME``) and result.json's ``test``
     specimen        : assembly shape it needs, ``"cylinder"`` (axis z) or ``"disc"`` (axis y)
     rate            : the paper's platen speed, m per quasi-static step (section 3)
+    default_rate_multiple, default_rate_control : how a test runs unless told (issue 15):
+                      the platen at this multiple of the paper's speed, "fixed" or "adaptive"
+                      (loading.RATE_CONTROLS); each the fast path measured inside issue 15's
+                      error bounds against the paper's rate on the paper's specimens
+                      (docs/performance.md, "Time to answer: the defaults")
     max_strain      : default stop at this axial strain (Brazilian: platen displacement / D)
     membrane        : servo-controlled membrane panels around the specimen, an isotropic
                       stage before loading, and a confinement that may be > 0
@@ -37,6 +42,8 @@ class LabTest:
     specimen: str
     rate: float
     max_strain: float
+    default_rate_multiple: float = 1.0
+    default_rate_control: str = "fixed"
     membrane: bool = False
     assembly_prefix: str = ""
     strength_key: str = "peak_MPa"
@@ -46,6 +53,11 @@ class LabTest:
     plot: str = "stress_strain"
     envelope: bool = True
     gauges: bool = True
+
+    @property
+    def default_rate(self) -> float:
+        """The platen speed a test runs at unless told [m per step]."""
+        return self.rate * self.default_rate_multiple
 
     def assembly_for(self, size: str) -> str:
         """The named assembly of this test at a size (``coarse``, ``fine``, ``small``...)."""

@@ -1,6 +1,8 @@
 """Brazilian (indirect tension) test (paper section 3): a disc of axis y loaded along z
-between platens at the paper's 0.75e-9 m per step; sigma_t = 2 P / (pi D t) at the peak
-load. The disc carries no strain gauges and has no section to correct (history.csv's
+between platens at the paper's 0.75e-9 m per step (by default with adaptive loading: fast while
+the disc is quiet, the paper's rate from its first crack; a fixed 2x or 4x rate missed issue 15's
+bounds on the disc's crack count at the peak, docs/performance.md); sigma_t = 2 P / (pi D t) at
+the peak load. The disc carries no strain gauges and has no section to correct (history.csv's
 gauge and corrected-stress columns hold NaN)."""
 from __future__ import annotations
 
@@ -32,4 +34,4 @@ class Brazilian(LabTest):
 BRAZILIAN = Brazilian(name="brazilian", specimen="disc", rate=0.75e-9, max_strain=0.02,
                       assembly_prefix="brazilian-", strength_key="sigma_t_MPa", strength_label="sigma_t",
                       curve="load_N", curve_label="platen load [N]", plot="load_displacement",
-                      envelope=False, gauges=False)
+                      envelope=False, gauges=False, default_rate_control="adaptive")

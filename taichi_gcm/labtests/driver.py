@@ -78,7 +78,7 @@ class Driver:
         self.ok_records = 0
         self.err_groups = math.nan
         self.load_steps = 0
-        self.adaptive = AdaptiveRate() if load.rate_control == ADAPTIVE else None
+        self.adaptive = AdaptiveRate() if load.rate_control_for(self.lab) == ADAPTIVE else None
         self.rate_multiple = 1.0                 # platen speed / rate (adaptive loading)
         self.rate_latched = False                # adaptive loading fell back to the rate for good
         self.last_cracks = 0                     # cracks at the previous record

@@ -21,7 +21,8 @@ RATE_CONTROLS = (FIXED, ADAPTIVE)    # LoadSettings.rate_control
 class LoadSettings:
     """Loading protocol of a lab test (SI units; rates in m per quasi-static step).
 
-    rate          : platen speed (default: the paper's, ``LabTest.rate``)
+    rate          : platen speed (default the test's, ``LabTest.default_rate``: 4x the paper's
+                    ``LabTest.rate`` for the cylinder tests, the paper's for the disc)
     confinement   : confining stress of a test with a membrane (the triaxial test) [Pa]
     stop_fraction : stop when the stress falls below this fraction of the peak
     max_strain    : stop at this axial strain (Brazilian: platen displacement / D); default
@@ -49,7 +50,9 @@ class LoadSettings:
                     depend on the rate at x100 (set it higher to run such a test anyway)
     rate_control  : RATE_CONTROLS: "fixed" (the platen at ``rate`` throughout) or "adaptive"
                     (labtests/adaptive.py: up to 8x ``rate`` while the specimen is quiet and
-                    balanced, ``rate`` from its first crack on)
+                    balanced, ``rate`` from its first crack on); None: the test's default
+                    (``LabTest.default_rate_control``: adaptive for the disc) when ``rate`` is
+                    not given, "fixed" when it is (a rate given is a fixed rate)
     membrane      : how a membrane's panels are driven (MEMBRANES): "follow", at every record
                     their heights and z-centres follow the platens, their widths their distance
                     from the axis, and each holds the confinement on its share of the deformed
@@ -70,11 +73,24 @@ class LoadSettings:
     iso_max_steps: int = 200_000
     max_rate_multiple: float = 20.0
     membrane: str = "follow"
-    rate_control: str = "fixed"
+    rate_control: str | None = None
 
     def rate_for(self, test) -> float:
-        """The platen speed of ``test`` (a name or a LabTest): ``rate``, else the paper's."""
-        return lab_test(test).rate if self.rate is None else float(self.rate)
+        """The platen speed of ``test`` (a name or a LabTest): ``rate``, else the test's default."""
+        return lab_test(test).default_rate if self.rate is None else float(self.rate)
+
+    def rate_control_for(self, test) -> str:
+        """How the platen speed is controlled in ``test``: ``rate_control``, else the test's
+        default when no rate is given, else "fixed"."""
+        if self.rate_control is not None:
+            return self.rate_control
+        return lab_test(test).default_rate_control if self.rate is None else FIXED
+
+    def resolved(self, test) -> "LoadSettings":
+        """These settings with the rate and rate control of ``test`` written out (what a
+        checkpoint and result.json record: a later default cannot change a run)."""
+        from dataclasses import replace
+        return replace(self, rate=self.rate_for(test), rate_control=self.rate_control_for(test))
 
     def max_strain_for(self, test) -> float:
         """The strain cap of ``test``: ``max_strain``, else the test's default."""
@@ -92,7 +108,7 @@ class LoadSettings:
             when = f"in {size / rate:.0f} steps" if size / rate >= 1.5 else "in a single step"
             raise InputError(f"loading rate {rate:g} m/step would crush the {size * 1e3:.3g} mm specimen "
                              f"{when}; use at most {1e-3 * size:.3g} (default "
-                             f"{paper:g})")
+                             f"{lab.default_rate:g}, the paper's {paper:g})")
         if geometry and rate > self.max_rate_multiple * paper:     # after the crush check
             raise InputError(f"loading rate {rate:g} m/step is {rate / paper:.0f}x the paper's "
                              f"quasi-static {lab.name} rate {paper:g}: above ~{self.max_rate_multiple:g}x "
@@ -114,7 +130,7 @@ class LoadSettings:
             raise InputError("record_every must be >= 1")
         if not (self.iso_settle > 0):
             raise InputError(f"iso_settle must be > 0 (inf: the force tolerance alone), got {self.iso_settle}")
-        if self.rate_control not in RATE_CONTROLS:
+        if self.rate_control is not None and self.rate_control not in RATE_CONTROLS:
             raise InputError(f"rate_control must be one of {', '.join(RATE_CONTROLS)}, got {self.rate_control!r}")
         if self.membrane not in MEMBRANES:
             raise InputError(f"membrane must be one of {', '.join(MEMBRANES)}, got {self.membrane!r}")

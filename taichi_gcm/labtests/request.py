@@ -41,7 +41,7 @@ class RunRequest:
     record_every: int = 100
     allow_fast_rate: bool = False
     membrane: str = "follow"               # loading.MEMBRANES: a membrane that follows the specimen, or fixed
-    rate_control: str = "fixed"            # loading.RATE_CONTROLS
+    rate_control: str | None = None        # loading.RATE_CONTROLS; None: the test's default (LabTest)
     energy: bool = False                   # the energy budget (engine/energy.py): energy.csv, result.json
     iso_settle: float = math.inf           # LoadSettings.iso_settle (inf: the force tolerance alone)
 
@@ -150,7 +150,7 @@ def check_request(req: RunRequest, checkpoint_every: int | None = None) -> Check
     _count("--record-every", req.record_every, 1, MAX_RECORD_EVERY)
     if req.membrane not in MEMBRANES:
         raise InputError(f"--membrane must be one of {', '.join(MEMBRANES)}, got {req.membrane!r}")
-    if req.rate_control not in RATE_CONTROLS:
+    if req.rate_control is not None and req.rate_control not in RATE_CONTROLS:
         raise InputError(f"--rate-control must be one of {', '.join(RATE_CONTROLS)}, got {req.rate_control!r}")
     if checkpoint_every is not None:
         _count("--checkpoint-every", checkpoint_every)
@@ -159,6 +159,7 @@ def check_request(req: RunRequest, checkpoint_every: int | None = None) -> Check
                              f"{req.record_every}: checkpoints are taken where the solver synchronises")
     load = req.load_settings()
     load.validate(req.test)
+    load = load.resolved(req.test)                 # the test's default rate and control, written out
     strength = max(material.sigma_t, material.tau)
     if load.confinement > CONFINEMENT_STRENGTH_RATIO * strength:
         raise InputError(f"--confinement {req.confinement_MPa:g} MPa is far above the strength scale of "
@@ -353,6 +354,8 @@ def _resume_run(run_dir, progress: bool = False, say=None, stop: dict | None = N
         settings = SceneSettings(**{"contact_order": "grid", **r["scene"]})
         changed = {k: (r["load"].get(k), v) for k, v in stop.items() if r["load"].get(k) != v}
         r["load"].update(stop)
+        if r["load"].get("rate") is None:          # a recipe of before session 10: None was the paper's rate
+            r["load"]["rate"] = lab_test(r["test"]).rate
         load = LoadSettings(**r["load"])
         load.validate(r["test"], r["geometry"])
         if ckpt.meta["solver"]["sync_every"] != load.record_every:

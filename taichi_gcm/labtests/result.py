@@ -41,9 +41,9 @@ def assemble_result(scene, load, solver, history, wall_s: float, status: str, la
         res["gap_compression_share"] = dict(at_peak=float(gap[ipk]), max=float(np.nanmax(gap)), end=float(gap[-1]),
                                             meaning="share of all compressive point force carried by cracked "
                                                     "points whose particle surfaces are apart")
-        res["rate_control"] = load.rate_control
+        res["rate_control"] = load.rate_control_for(lab)
         rate = history.column("platen_rate_m_per_step")
-        if load.rate_control != "fixed":
+        if res["rate_control"] != "fixed":
             fast = rate > load.rate_for(lab) * (1 + 1e-12)
             res["adaptive_loading"] = dict(fastest_m_per_step=float(np.max(rate)),
                                            records_faster=int(np.sum(fast)), records=len(rate))
@@ -56,7 +56,8 @@ def assemble_result(scene, load, solver, history, wall_s: float, status: str, la
     if "membrane_particles_per_panel" in scene.info:
         res["membrane_particles_per_panel"] = scene.info["membrane_particles_per_panel"]
     res["neighbour_rebuilds"] = solver.rebuilds
-    res["load_settings"] = dict(asdict(load), rate=load.rate_for(lab), max_strain=load.max_strain_for(lab))
+    res["load_settings"] = dict(asdict(load), rate=load.rate_for(lab), rate_control=load.rate_control_for(lab),
+                                max_strain=load.max_strain_for(lab))
     res["settings"] = dict(layout=m.layout_name, rate_m_per_step=res["rate_m_per_step"], alpha=m.alpha,
                            mode=m.mode, **current_settings())
     return res

@@ -215,7 +215,7 @@ def finished_result(req: RunRequest, run_dir) -> dict | None:
     None otherwise, so a restarted campaign redoes only what is missing."""
     from taichi_gcm.labtests import lab_test
     from taichi_gcm.labtests.loading import LoadSettings
-    load = LoadSettings(rate=req.rate, max_strain=req.max_strain)
+    load = LoadSettings(rate=req.rate, max_strain=req.max_strain, rate_control=req.rate_control)
     path = Path(run_dir) / "result.json"
     try:
         res = json.loads(path.read_text())
@@ -228,7 +228,7 @@ def finished_result(req: RunRequest, run_dir) -> dict | None:
             and res.get("cracked_contact", "bond") == req.cracked_contact
             and res.get("contact_order", "grid") == req.contact_order
             and res.get("load_settings", {}).get("membrane", "fixed") == req.membrane
-            and res.get("rate_control", "fixed") == req.rate_control
+            and res.get("rate_control", "fixed") == load.rate_control_for(req.test)
             and (not lab_test(req.test).membrane or _iso_settle(res) == req.iso_settle)
             and math.isclose(res.get("confinement_MPa", -1.0), req.confinement_MPa, abs_tol=1e-9)
             and math.isclose(res.get("rate_m_per_step", -1.0), rate, rel_tol=1e-9)
