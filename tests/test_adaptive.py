@@ -90,3 +90,28 @@ def test_iso_settle_must_be_positive():
     from taichi_gcm.labtests.loading import LoadSettings
     with pytest.raises(InputError, match="iso_settle"):
         LoadSettings(confinement=1e7, iso_settle=0.0).validate("triaxial")
+
+
+def test_each_test_runs_at_its_measured_default_and_a_given_rate_is_fixed():
+    """Defaults of issue 15 (docs/performance.md): the cylinder tests at 4x the paper's rate,
+    fixed; the disc at the paper's rate, adaptive; a rate given is a fixed rate unless told."""
+    from taichi_gcm.labtests import BRAZILIAN, TRIAXIAL, UNIAXIAL
+    from taichi_gcm.labtests.loading import LoadSettings
+    ld = LoadSettings()
+    for lab in (UNIAXIAL, TRIAXIAL):
+        assert ld.rate_for(lab) == 4.0 * lab.rate and ld.rate_control_for(lab) == "fixed"
+    assert ld.rate_for(BRAZILIAN) == BRAZILIAN.rate and ld.rate_control_for(BRAZILIAN) == "adaptive"
+    assert LoadSettings(rate=1e-9).rate_control_for(BRAZILIAN) == "fixed"
+    assert LoadSettings(rate=1e-9, rate_control="adaptive").rate_control_for(BRAZILIAN) == "adaptive"
+    assert LoadSettings(rate_control="fixed").rate_control_for(BRAZILIAN) == "fixed"
+    written = ld.resolved(BRAZILIAN)
+    assert (written.rate, written.rate_control) == (BRAZILIAN.rate, "adaptive")
+
+
+def test_a_run_records_the_rate_and_control_it_ran_with(tmp_path, tiny_disc):
+    from taichi_gcm.labtests.request import RunRequest, check_request, run_request
+    req = RunRequest(test="brazilian", assembly="tiny-disc", max_steps=300)
+    assert (check_request(req).load.rate, check_request(req).load.rate_control) == (0.75e-9, "adaptive")
+    res = run_request(req, tmp_path / "run")
+    assert res["rate_control"] == res["load_settings"]["rate_control"] == "adaptive"
+    assert res["load_settings"]["rate"] == res["rate_m_per_step"] == 0.75e-9

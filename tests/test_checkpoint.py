@@ -159,6 +159,23 @@ def test_a_checkpoint_written_before_cracks_at_peak_existed_resumes(checkpointed
     assert main(["resume", str(tmp_path), "--no-render", "--no-progress"]) == 0
     assert_same_run(checkpointed_run, tmp_path)
 
+
+def test_a_checkpoint_of_a_default_rate_run_before_session_10_resumes_at_the_papers_rate(checkpointed_run, tmp_path):
+    """Before session 10 a recipe's rate None was the paper's rate (now the default is 4x it):
+    such a checkpoint resumes at the paper's rate, fixed, in the grid contact order it ran with."""
+    from taichi_gcm.labtests import UNIAXIAL
+    for path in copy_checkpoints(checkpointed_run, tmp_path):
+        ck = C.read(path)
+        recipe = ck.meta["recipe"]
+        recipe["load"].update(rate=None, rate_control="fixed")
+        recipe["scene"].pop("contact_order")
+        path.write_bytes(C.encode(ck.meta, ck.arrays))
+    assert main(["resume", str(tmp_path), "--no-render", "--no-progress"]) == 0
+    res = json.loads((tmp_path / "result.json").read_text())
+    assert res["rate_m_per_step"] == UNIAXIAL.rate and res["rate_control"] == "fixed"
+    assert res["contact_order"] == "grid"
+
+
 def test_fresh_run_clears_an_earlier_runs_checkpoints(checkpointed_run, tmp_path, assembly_cache):
     copy_checkpoints(checkpointed_run, tmp_path)
     (tmp_path / "checkpoints" / "resume.log").write_text("resumed from ckpt-0000000800.ckpt (step 800)\n")
