@@ -115,3 +115,17 @@ def test_a_run_records_the_rate_and_control_it_ran_with(tmp_path, tiny_disc):
     res = run_request(req, tmp_path / "run")
     assert res["rate_control"] == res["load_settings"]["rate_control"] == "adaptive"
     assert res["load_settings"]["rate"] == res["rate_m_per_step"] == 0.75e-9
+
+
+def test_a_softening_set_runs_at_the_papers_rate_unless_told():
+    """The fast defaults were measured with the brittle law; GCM-G3 (softening, cap) reads q_u
+    +3.6 % at 4x on coarse (docs/granite.md): its tests default to the paper's rate, fixed."""
+    from taichi_gcm.engine.materials import parameter_set
+    from taichi_gcm.labtests import BRAZILIAN, UNIAXIAL
+    from taichi_gcm.labtests.loading import LoadSettings
+    g3, a1 = parameter_set("GCM-G3"), parameter_set("GCM-A1")
+    assert g3.softening and not a1.softening
+    ld = LoadSettings()
+    assert ld.resolved(UNIAXIAL, g3).rate == UNIAXIAL.rate and ld.resolved(UNIAXIAL, a1).rate == 4 * UNIAXIAL.rate
+    assert ld.rate_control_for(BRAZILIAN, g3) == "fixed" and ld.rate_control_for(BRAZILIAN, a1) == "adaptive"
+    assert LoadSettings(rate_control="adaptive").rate_control_for(BRAZILIAN, g3) == "adaptive"

@@ -17,12 +17,23 @@ ADAPTIVE = "adaptive"
 RATE_CONTROLS = (FIXED, ADAPTIVE)    # LoadSettings.rate_control
 
 
+def measured_fast(material) -> bool:
+    """Whether the tests' fast defaults (``LabTest.default_rate_multiple``, ``default_rate_control``)
+    apply to ``material`` (None: a scene without one, the defaults apply): they were measured
+    inside issue 15's bounds with the paper's brittle law (GCM-A1); a set with the softening law
+    (a fracture energy or a compressive cap) is more rate-sensitive (GCM-G3 at 4x: q_u +3.6 %,
+    sigma_t +2.1 % on the paper's coarse specimens, docs/granite.md), so it runs at the paper's
+    rate, fixed, unless told."""
+    return material is None or not getattr(material, "softening", False)
+
+
 @dataclass(frozen=True)
 class LoadSettings:
     """Loading protocol of a lab test (SI units; rates in m per quasi-static step).
 
     rate          : platen speed (default the test's, ``LabTest.default_rate``: 4x the paper's
-                    ``LabTest.rate`` for the cylinder tests, the paper's for the disc)
+                    ``LabTest.rate`` for the cylinder tests, the paper's for the disc; the
+                    paper's for a softening-law set, ``measured_fast``)
     confinement   : confining stress of a test with a membrane (the triaxial test) [Pa]
     stop_fraction : stop when the stress falls below this fraction of the peak
     max_strain    : stop at this axial strain (Brazilian: platen displacement / D); default
@@ -75,22 +86,30 @@ class LoadSettings:
     membrane: str = "follow"
     rate_control: str | None = None
 
-    def rate_for(self, test) -> float:
-        """The platen speed of ``test`` (a name or a LabTest): ``rate``, else the test's default."""
-        return lab_test(test).default_rate if self.rate is None else float(self.rate)
+    def rate_for(self, test, material=None) -> float:
+        """The platen speed of ``test`` (a name or a LabTest): ``rate``, else the test's default
+        (the paper's for a ``material`` whose rate sensitivity is not measured: ``measured_fast``)."""
+        if self.rate is not None:
+            return float(self.rate)
+        lab = lab_test(test)
+        return lab.default_rate if measured_fast(material) else lab.rate
 
-    def rate_control_for(self, test) -> str:
+    def rate_control_for(self, test, material=None) -> str:
         """How the platen speed is controlled in ``test``: ``rate_control``, else the test's
-        default when no rate is given, else "fixed"."""
+        default when no rate is given (fixed for a ``material`` not ``measured_fast``), else
+        "fixed"."""
         if self.rate_control is not None:
             return self.rate_control
-        return lab_test(test).default_rate_control if self.rate is None else FIXED
+        if self.rate is not None or not measured_fast(material):
+            return FIXED
+        return lab_test(test).default_rate_control
 
-    def resolved(self, test) -> "LoadSettings":
-        """These settings with the rate and rate control of ``test`` written out (what a
-        checkpoint and result.json record: a later default cannot change a run)."""
+    def resolved(self, test, material=None) -> "LoadSettings":
+        """These settings with the rate and rate control of ``test`` (and ``material``) written
+        out (what a checkpoint and result.json record: a later default cannot change a run)."""
         from dataclasses import replace
-        return replace(self, rate=self.rate_for(test), rate_control=self.rate_control_for(test))
+        return replace(self, rate=self.rate_for(test, material),
+                       rate_control=self.rate_control_for(test, material))
 
     def max_strain_for(self, test) -> float:
         """The strain cap of ``test``: ``max_strain``, else the test's default."""

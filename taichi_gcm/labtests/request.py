@@ -159,7 +159,7 @@ def check_request(req: RunRequest, checkpoint_every: int | None = None) -> Check
                              f"{req.record_every}: checkpoints are taken where the solver synchronises")
     load = req.load_settings()
     load.validate(req.test)
-    load = load.resolved(req.test)                 # the test's default rate and control, written out
+    load = load.resolved(req.test, material)       # the test's default rate and control, written out
     strength = max(material.sigma_t, material.tau)
     if load.confinement > CONFINEMENT_STRENGTH_RATIO * strength:
         raise InputError(f"--confinement {req.confinement_MPa:g} MPa is far above the strength scale of "

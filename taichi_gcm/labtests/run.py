@@ -57,6 +57,7 @@ def _run_lab_test(scene: LabScene, load: LoadSettings = LoadSettings(), out_dir=
     start of loading) to ``out_dir/snapshots/step_XXXXXXXX.npz`` (runio.SnapshotWriter).
     """
     load.validate(scene.test, scene.geometry)
+    load = load.resolved(scene.test, scene.model.material)   # the defaults written out (loading.py)
     out = Path(out_dir) if out_dir is not None else None
     if checkpointer is not None and out is None:
         raise InputError("checkpoints need a run directory (out_dir)")

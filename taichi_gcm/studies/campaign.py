@@ -221,14 +221,18 @@ def finished_result(req: RunRequest, run_dir) -> dict | None:
         res = json.loads(path.read_text())
     except (OSError, ValueError):
         return None
-    rate = load.rate_for(req.test)
+    try:
+        material = resolve_material(req.params)          # the rate defaults depend on its law
+    except InputError:
+        return None
+    rate = load.rate_for(req.test, material)
     same = (isinstance(res, dict) and res.get("status") not in (None, "interrupted")
             and res.get("test") == req.test and res.get("params") == req.params.split(":")[-1]
             and res.get("assembly") == req.assembly and res.get("layout") == req.layout
             and res.get("cracked_contact", "bond") == req.cracked_contact
             and res.get("contact_order", "grid") == req.contact_order
             and res.get("load_settings", {}).get("membrane", "fixed") == req.membrane
-            and res.get("rate_control", "fixed") == load.rate_control_for(req.test)
+            and res.get("rate_control", "fixed") == load.rate_control_for(req.test, material)
             and (not lab_test(req.test).membrane or _iso_settle(res) == req.iso_settle)
             and math.isclose(res.get("confinement_MPa", -1.0), req.confinement_MPa, abs_tol=1e-9)
             and math.isclose(res.get("rate_m_per_step", -1.0), rate, rel_tol=1e-9)
