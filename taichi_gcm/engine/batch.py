@@ -165,8 +165,14 @@ class SceneView:
         self.sync_every = sv.sync_every
         self._bonds, self._walls = batch.span(k, "bonds"), batch.span(k, "walls")
 
-    rebuilds = property(lambda self: self.batch.solver.rebuilds)     # the batch's: a diagnostic
-    overruns = property(lambda self: self.batch.solver.overruns)
+    @property
+    def rebuilds(self) -> int:
+        """The batch's neighbour rebuilds (a diagnostic: none of the scene's numbers depend on it)."""
+        return self.batch.solver.rebuilds
+
+    @property
+    def overruns(self) -> int:
+        return self.batch.solver.overruns
 
     def step(self, n: int = 1) -> None:
         if self.batch.stepper is not None:
@@ -213,14 +219,30 @@ class StateView:
     def _st(self):
         return self.batch.solver.state
 
-    step = property(lambda self: self._st.step)
-    positions = lambda self: self._st.positions()[self._p]
-    velocities = lambda self: self._st.velocities()[self._p]
-    spins = lambda self: self._st.spins()[self._p]
-    forces = lambda self: self._st.forces()[self._p]
-    moments = lambda self: self._st.moments()[self._p]
-    wall_positions = lambda self: self._st.wall_positions()[self._w]
-    wall_forces = lambda self: self._st.wall_forces()[self._w]
+    @property
+    def step(self) -> int:
+        return self._st.step
+
+    def positions(self) -> np.ndarray:
+        return self._st.positions()[self._p]
+
+    def velocities(self) -> np.ndarray:
+        return self._st.velocities()[self._p]
+
+    def spins(self) -> np.ndarray:
+        return self._st.spins()[self._p]
+
+    def forces(self) -> np.ndarray:
+        return self._st.forces()[self._p]
+
+    def moments(self) -> np.ndarray:
+        return self._st.moments()[self._p]
+
+    def wall_positions(self) -> np.ndarray:
+        return self._st.wall_positions()[self._w]
+
+    def wall_forces(self) -> np.ndarray:
+        return self._st.wall_forces()[self._w]
 
     def numpy(self, name: str) -> np.ndarray:
         if name not in self.ROWS:
