@@ -93,13 +93,13 @@ def test_iso_settle_must_be_positive():
 
 
 def test_each_test_runs_at_its_measured_default_and_a_given_rate_is_fixed():
-    """Defaults of issue 15 (docs/performance.md): the cylinder tests at 4x the paper's rate,
+    """Defaults of issue 15 (docs/performance.md): the cylinder tests at 2x the paper's rate,
     fixed; the disc at the paper's rate, adaptive; a rate given is a fixed rate unless told."""
     from taichi_gcm.labtests import BRAZILIAN, TRIAXIAL, UNIAXIAL
     from taichi_gcm.labtests.loading import LoadSettings
     ld = LoadSettings()
     for lab in (UNIAXIAL, TRIAXIAL):
-        assert ld.rate_for(lab) == 4.0 * lab.rate and ld.rate_control_for(lab) == "fixed"
+        assert ld.rate_for(lab) == 2.0 * lab.rate and ld.rate_control_for(lab) == "fixed"
     assert ld.rate_for(BRAZILIAN) == BRAZILIAN.rate and ld.rate_control_for(BRAZILIAN) == "adaptive"
     assert LoadSettings(rate=1e-9).rate_control_for(BRAZILIAN) == "fixed"
     assert LoadSettings(rate=1e-9, rate_control="adaptive").rate_control_for(BRAZILIAN) == "adaptive"
@@ -126,6 +126,6 @@ def test_a_softening_set_runs_at_the_papers_rate_unless_told():
     g3, a1 = parameter_set("GCM-G3"), parameter_set("GCM-A1")
     assert g3.softening and not a1.softening
     ld = LoadSettings()
-    assert ld.resolved(UNIAXIAL, g3).rate == UNIAXIAL.rate and ld.resolved(UNIAXIAL, a1).rate == 4 * UNIAXIAL.rate
+    assert ld.resolved(UNIAXIAL, g3).rate == UNIAXIAL.rate and ld.resolved(UNIAXIAL, a1).rate == 2 * UNIAXIAL.rate
     assert ld.rate_control_for(BRAZILIAN, g3) == "fixed" and ld.rate_control_for(BRAZILIAN, a1) == "adaptive"
     assert LoadSettings(rate_control="adaptive").rate_control_for(BRAZILIAN, g3) == "adaptive"

@@ -22,8 +22,8 @@ def measured_fast(material) -> bool:
     apply to ``material`` (None: a scene without one, the defaults apply): they were measured
     inside issue 15's bounds with the paper's brittle law (GCM-A1); a set with the softening law
     (a fracture energy or a compressive cap) is more rate-sensitive (GCM-G3 at 4x: q_u +3.6 %,
-    sigma_t +2.1 % on the paper's coarse specimens, docs/granite.md), so it runs at the paper's
-    rate, fixed, unless told."""
+    sigma_t +2.1 % on the paper's coarse specimens, docs/granite.md; 2x not measured), so it runs
+    at the paper's rate, fixed, unless told."""
     return material is None or not getattr(material, "softening", False)
 
 
@@ -31,7 +31,7 @@ def measured_fast(material) -> bool:
 class LoadSettings:
     """Loading protocol of a lab test (SI units; rates in m per quasi-static step).
 
-    rate          : platen speed (default the test's, ``LabTest.default_rate``: 4x the paper's
+    rate          : platen speed (default the test's, ``LabTest.default_rate``: 2x the paper's
                     ``LabTest.rate`` for the cylinder tests, the paper's for the disc; the
                     paper's for a softening-law set, ``measured_fast``)
     confinement   : confining stress of a test with a membrane (the triaxial test) [Pa]
