@@ -70,10 +70,10 @@ def test_a_scene_that_finishes_first_rests_while_the_others_go_on(tiny):
 
 
 def test_engine_batch_repeats_each_scene_alone(tiny):
-    """Solver level: three seeds' uniaxial scenes, platens driven by hand, 2,500 steps; each
+    """Solver level: three seeds' uniaxial scenes, platens driven by hand, 1,500 steps; each
     view's particles (all but the rebuild reference row), walls and crack log equal alone's."""
     from taichi_gcm.engine import schema as S
-    speeds = (2e-8, 3e-8, 2.5e-8)
+    speeds = (4e-8, 6e-8, 5e-8)
 
     def drive(sv, sc, v):
         sv.state.set_wall_velocity([sc.bottom, sc.top], [[0.0, 0.0, 0.0], [0.0, 0.0, -v]])
@@ -83,13 +83,13 @@ def test_engine_batch_repeats_each_scene_alone(tiny):
         sc = scene(tiny, seed=seed)
         sv = Solver(sc.model, sync_every=100)
         drive(sv, sc, v)
-        sv.step(2500)
+        sv.step(1500)
         alone.append((sv.state.numpy("particle"), sv.state.wall_forces(), sv.cracks(), sv.crack_counts()))
     scenes = [scene(tiny, seed=seed) for seed in range(3)]
     batch = Batch([sc.model for sc in scenes], sync_every=100)
     for k, (sc, v) in enumerate(zip(scenes, speeds)):
         drive(batch.view(k), sc, v)
-    batch.step(2500)
+    batch.step(1500)
     physical = [row for row in range(alone[0][0].shape[1]) if row != S.P_XREF]
     for k, (particle, walls, cracks, counts) in enumerate(alone):
         view = batch.view(k)

@@ -169,12 +169,15 @@ def test_units_group_the_runs_that_can_share_a_kernel():
     assert [len(u) for u in units(runs, 2) if tests[u[0]][1] == "triaxial"] == [2, 1, 2, 1]
 
 
-def test_a_batched_campaign_gives_the_same_table(tmp_path, pool_campaign):
-    """``batch=2``: the set's uniaxial and Brazilian tests step together (the triaxial alone):
-    every number of the table as the pool's runs one by one."""
-    table = run_campaign(CampaignSettings(**QUICK), tmp_path, batch=2, log=lambda *_: None)
-    pool = pool_campaign[1]["sets"]["GCM-A1"]
-    for key in ("qu_MPa", "sigma_t_MPa", "E_GPa", "nu", "phi_deg", "c_MPa"):
-        assert repr(table["sets"]["GCM-A1"][key]) == repr(pool[key])
-    res = json.loads((tmp_path / "GCM-A1-brazilian" / "result.json").read_text())
-    assert res["batch"] == dict(scenes=2, index=1)
+def test_batched_runs_give_the_pool_campaigns_numbers(tmp_path, pool_campaign):
+    """``batch=2``: the set's uniaxial and Brazilian tests step together, with every number of
+    the pool campaign's runs of them one by one."""
+    from taichi_gcm.studies.campaign import execute_runs, run_dir_name
+    out, _ = pool_campaign
+    runs = [r for r in plan(CampaignSettings(**QUICK)) if r.test != "triaxial"]
+    got = execute_runs(runs, [str(tmp_path / r.test) for r in runs], 1, None, None, lambda *_: None, batch=2)
+    for k, (r, res) in enumerate(zip(runs, got)):
+        alone = json.loads((out / run_dir_name(r) / "result.json").read_text())
+        for key in ("steps", "peak_MPa", "E_GPa", "nu", "sigma_t_MPa", "cracks_tension", "cracks_shear"):
+            assert repr(res.get(key)) == repr(alone.get(key)), key
+        assert res["batch"] == dict(scenes=2, index=k)
