@@ -71,7 +71,8 @@ def test_a_scene_that_finishes_first_rests_while_the_others_go_on(tiny):
 
 def test_engine_batch_repeats_each_scene_alone(tiny):
     """Solver level: three seeds' uniaxial scenes, platens driven by hand, 1,500 steps; each
-    view's particles (all but the rebuild reference row), walls and crack log equal alone's."""
+    view's particles (all but the rebuild reference row), walls and crack events equal alone's
+    (two of the scenes alone overflow their crack log, the batch's larger one does not)."""
     from taichi_gcm.engine import schema as S
     speeds = (4e-8, 6e-8, 5e-8)
 
@@ -95,7 +96,13 @@ def test_engine_batch_repeats_each_scene_alone(tiny):
         view = batch.view(k)
         assert np.array_equal(view.state.numpy("particle")[:, physical], particle[:, physical])
         assert np.array_equal(view.state.wall_forces(), walls)
-        assert np.array_equal(view.cracks(), cracks) and view.crack_counts() == counts
+        got = view.cracks()
+        assert view.crack_counts() == counts
+        assert np.array_equal(got[["bond", "point", "mode", "step"]], cracks[["bond", "point", "mode", "step"]])
+        # where a log overflowed (alone: its smaller log) the events are rebuilt from the point
+        # states with the geometry of the sync ('approx'); every exact record is the same
+        exact = ~(got["approx"] | cracks["approx"])
+        assert np.array_equal(got[exact], cracks[exact])
     assert sum(c[3][0] for c in alone) > 0
 
 
