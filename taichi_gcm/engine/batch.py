@@ -127,6 +127,7 @@ class Batch:
         self.model, self.offsets = merge(self.models)
         self.solver = Solver(self.model, sync_every=sync_every, **solver_options)
         self.stepper = None                  # labtests.batch.Lockstep, when drivers share the batch
+        self._states = (None, None)          # (step, point states) read once per step for every view
 
     def __len__(self) -> int:
         return len(self.models)
@@ -142,6 +143,14 @@ class Batch:
             k = int(np.searchsorted(self.offsets["particles"], i, side="right") - 1)
             raise BlowUpError(f"scene {k} of the batch (its particle {i - int(self.offsets['particles'][k])}): "
                               f"{exc}") from None
+
+    def point_states(self) -> np.ndarray:
+        """Every bond point's state (M, P) now: one host read per step, shared by the views
+        (each scene's record asks for its crack counts)."""
+        step = self.solver.state.step
+        if self._states[0] != step:
+            self._states = (step, self.solver.state.numpy("point_int")[..., S.PI_STATE])
+        return self._states[1]
 
     def view(self, k: int) -> "SceneView":
         return SceneView(self, k)
@@ -183,7 +192,7 @@ class SceneView:
     def crack_counts(self) -> tuple[int, int]:
         """(tension, shear) cracked points of this scene, from its points' states (the kernel's
         counters are the batch's)."""
-        state = self.batch.solver.state.numpy("point_int")[self._bonds, :, S.PI_STATE]
+        state = self.batch.point_states()[self._bonds]
         return int(np.count_nonzero(state == S.POINT_TENSION)), int(np.count_nonzero(state == S.POINT_SHEAR))
 
     def cracks(self) -> np.ndarray:

@@ -132,8 +132,9 @@ def run_scenes(scenes, loads, out_dirs=None, options=None, solver_options=None, 
 
 
 def run_requests(requests, out_dirs, overwrite: bool = False, command=None) -> list:
-    """``request.run_request`` for each RunRequest, on one batch: every request checked and
-    its run directory claimed first; returns per request its result or its exception."""
+    """``request.run_request`` for each RunRequest, on one batch: every request checked before
+    any scene is built, each run directory claimed in its scene's thread (rundir locks are per
+    thread); returns per request its result or its exception."""
     from taichi_gcm.labtests.request import check_run, request_scene, study_bound
     from taichi_gcm.provenance import call_repr, collect
     from taichi_gcm.provenance import command as provenance_command
