@@ -184,3 +184,122 @@ def test_membrane_edge_bands_change_the_triaxial_run_as_stored(digests):
 
 def test_checkpoints_and_resume_change_nothing(digests):
     assert digests["checkpointed"] == digests["uniaxial"] == digests["resumed"]
+
+
+# --- the defaults a user runs, digested before the package's move into one package per concept
+# (the `surface` reading, contact order by index, the following membrane with the panels' edge
+# bands, the Brazilian test's adaptive loading at the paper's rate, a softening-law set and the
+# energy budget). Stored on commit 4dd7c8d, before the move, by running this module against a
+# worktree of that commit with SAME_BITS_DUMP=<file> (the fixture writes its dict there); every
+# file is digested whole.
+QUICK = ["--no-render", "--no-progress", "--record-every", "100"]
+DEFAULT_RUNS = {
+    "default.uniaxial": ["uniaxial", "--assembly", "tiny", "--rate", "2e-8", "--allow-fast-rate",
+                         "--max-steps", "3000"],
+    "default.triaxial": ["triaxial", "--assembly", "tiny", "--confinement", "10", "--rate", "4e-8",
+                         "--allow-fast-rate", "--max-steps", "1200"],
+    "default.brazilian": ["brazilian", "--assembly", "tiny-disc", "--rate", "1e-8", "--allow-fast-rate",
+                          "--rate-control", "adaptive", "--max-steps", "4000"],
+    "default.softening": ["uniaxial", "--assembly", "tiny", "--params", "GCM-G3", "--rate", "2e-8",
+                          "--allow-fast-rate", "--max-steps", "3000"],
+    "default.energy": ["uniaxial", "--assembly", "tiny", "--rate", "2e-8", "--allow-fast-rate",
+                       "--max-steps", "2000", "--energy"],
+}
+RUN_FILES = ("history.csv", "cracks.csv", "energy.csv", "membrane.csv")
+REFERENCE_DEFAULTS = {'default.brazilian': {'cracks.csv': '542223413fe79b7fab446653c339e17a1b9f150a32357277ba6a9dbe26f4bb93',
+                       'history.csv': '2fbda779cacd4465a39a6e9cad9fd79edc7d0f27c8b72b5dfc8c6b25c23fa4e2',
+                       'result': {'cracks_shear': '10',
+                                  'cracks_tension': '16',
+                                  'n_bonds': '538',
+                                  'n_particles': '106',
+                                  'neighbour_rebuilds': '2',
+                                  'peak_MPa': '12.382718967978741',
+                                  'peak_load_N': '1400.452521885684',
+                                  'sigma_t_MPa': '12.382718967978741',
+                                  'steps': '4000',
+                                  'strain_at_peak': '0.0036783854166748627'}},
+ 'default.energy': {'cracks.csv': 'ad8b614931b686005f929b70c96036d08ddbaa4468cc1d86bb2cfd4a5e70527d',
+                    'energy.csv': '36e358a9d5d7e59a417ecdcbd72eacf11123df548e6c24b34d62abb765a1afcb',
+                    'history.csv': '4715b4ef44333c515bba47681d520b40c12fe9c404d5aae1bb70d2904fe6c578',
+                    'result': {'E_GPa': '55.14849436485057',
+                               'E_secant_GPa': '54.91587603407925',
+                               'cracks_shear': '0',
+                               'cracks_tension': '9',
+                               'deviator_peak_MPa': '110.51774877276794',
+                               'n_bonds': '1392',
+                               'n_particles': '246',
+                               'neighbour_rebuilds': '1',
+                               'nu': '0.14731932587992672',
+                               'peak_MPa': '110.51774877276794',
+                               'steps': '2000',
+                               'strain_at_peak': '0.0019999978848847166'}},
+ 'default.softening': {'cracks.csv': '351188ba8b527e0d039c54677bbdc5e885c6ccda12eb9392ace00683c799f012',
+                       'history.csv': '1c1b8aec74790c02c50b5736c7941411233485a08051cf2c1955dfaac10d31d5',
+                       'result': {'E_GPa': '58.563751629267806',
+                                  'E_secant_GPa': '62.49277236960884',
+                                  'cracks_shear': '0',
+                                  'cracks_tension': '2079',
+                                  'deviator_peak_MPa': '150.73113275507464',
+                                  'n_bonds': '1392',
+                                  'n_particles': '246',
+                                  'neighbour_rebuilds': '1',
+                                  'nu': '0.2682242434969885',
+                                  'peak_MPa': '150.73113275507464',
+                                  'steps': '3000',
+                                  'strain_at_peak': '0.002999996827327075'}},
+ 'default.triaxial': {'cracks.csv': '322687a7066a695a6a94d0890982039e57d54c592649a121f7343492749d6b3f',
+                      'history.csv': 'c276551d1da08c8e9fcc4105b0733fa463c6537b2882bbb74e04f28ec9b4f94a',
+                      'membrane.csv': 'd0eedd4045622c342be41b700f20030fd6cf27098276f689454aa901eba7fc2d',
+                      'result': {'E_GPa': '55.52534557013488',
+                                 'E_secant_GPa': '55.19289342865288',
+                                 'cracks_shear': '0',
+                                 'cracks_tension': '6',
+                                 'deviator_peak_MPa': '133.1817241757609',
+                                 'n_bonds': '1392',
+                                 'n_particles': '246',
+                                 'neighbour_rebuilds': '7',
+                                 'nu': '0.07250787193254547',
+                                 'peak_MPa': '143.1817241757609',
+                                 'steps': '2100',
+                                 'strain_at_peak': '0.0024003352416662035'}},
+ 'default.uniaxial': {'cracks.csv': '6df0283799c29c9b82129cc0ad1f163696dca673763c2d27700277cbd154787b',
+                      'history.csv': 'adcf555d7999844b8614a0188976b5b1c9531c5f50766acc01fb18e7e12d13ad',
+                      'result': {'E_GPa': '55.72125465652271',
+                                 'E_secant_GPa': '55.112617176564996',
+                                 'cracks_shear': '13',
+                                 'cracks_tension': '486',
+                                 'deviator_peak_MPa': '161.41799244533857',
+                                 'n_bonds': '1392',
+                                 'n_particles': '246',
+                                 'neighbour_rebuilds': '1',
+                                 'nu': '0.15064528038838318',
+                                 'peak_MPa': '161.41799244533857',
+                                 'steps': '3000',
+                                 'strain_at_peak': '0.002999996827327075'}}}
+
+
+def digest_run_whole(run_dir) -> dict:
+    """sha256 of every file a run writes that holds its numbers, and the key result numbers."""
+    run_dir = Path(run_dir)
+    res = json.loads((run_dir / "result.json").read_text())
+    out = {name: sha((run_dir / name).read_bytes()) for name in RUN_FILES if (run_dir / name).exists()}
+    out["result"] = {k: repr(res[k]) for k in RESULT_KEYS if k in res}
+    return out
+
+
+@pytest.fixture(scope="module")
+def default_digests(tmp_path_factory, tiny, tiny_disc):
+    import os
+    base = tmp_path_factory.mktemp("same_bits_defaults")
+    got = {}
+    for name, args in DEFAULT_RUNS.items():
+        assert main(["run", *args, *QUICK, "--out", str(base / name)]) == 0
+        got[name] = digest_run_whole(base / name)
+    if os.environ.get("SAME_BITS_DUMP"):
+        Path(os.environ["SAME_BITS_DUMP"]).write_text(json.dumps(got, indent=1, sort_keys=True))
+    return got
+
+
+@pytest.mark.parametrize("key", list(DEFAULT_RUNS))
+def test_same_bits_at_the_defaults(default_digests, key):
+    assert default_digests[key] == REFERENCE_DEFAULTS[key]
