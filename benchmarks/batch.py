@@ -23,10 +23,10 @@ import time
 
 
 def scenes(assembly: str, k: int):
-    from taichi_gcm.engine.materials import parameter_set
+    from taichi_gcm.materials import parameter_set
     from taichi_gcm.labtests import LAB_TESTS
-    from taichi_gcm.labtests.request import load_assembly
-    from taichi_gcm.labtests.scene import SceneSettings, build_scene
+    from taichi_gcm.runner.request import load_assembly
+    from taichi_gcm.runner.scene import SceneSettings, build_scene
     a = load_assembly(assembly)
     out = [build_scene("uniaxial", a.x, a.r, a.edges, a.geometry, parameter_set("GCM-A1"), SceneSettings(seed=s))
            for s in range(k)]

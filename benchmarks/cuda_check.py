@@ -38,8 +38,8 @@ def run_scene(arch: str, specimen_name: str, steps: int, layout: str, out: str) 
     if arch == "cuda" and ti.lang.impl.current_cfg().arch != ti.cuda:
         print("no CUDA device: Taichi fell back to", ti.lang.impl.current_cfg().arch, file=sys.stderr)
         return 3
-    from taichi_gcm.engine.materials import parameter_set
-    from taichi_gcm.labtests.scene import SceneSettings, build_scene
+    from taichi_gcm.materials import parameter_set
+    from taichi_gcm.runner.scene import SceneSettings, build_scene
     from taichi_gcm.engine.solver import Solver
     from benchmarks.specimens import specimen
     d = specimen(specimen_name)

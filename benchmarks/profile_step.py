@@ -42,8 +42,8 @@ def main(argv=None) -> int:
     import taichi as ti
     from taichi_gcm.engine import kernels as K
     from taichi_gcm.engine.contacts import contact_phase
-    from taichi_gcm.engine.materials import parameter_set
-    from taichi_gcm.labtests.scene import SceneSettings, build_scene
+    from taichi_gcm.materials import parameter_set
+    from taichi_gcm.runner.scene import SceneSettings, build_scene
     from taichi_gcm.engine.solver import Solver
     from taichi_gcm.engine.fields import STORAGES, nd_f, nd_f2, nd_i, nd_i2, nd_v3_2
     h = STORAGES[args.storage]             # annotations of the hot arrays

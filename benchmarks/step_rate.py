@@ -47,8 +47,8 @@ def worker(cfg: dict) -> dict:
     from taichi_gcm.engine import backend
     backend.init(cfg.get("arch", "cpu"), threads=cfg["threads"], precision=cfg["precision"])
     import numpy as np
-    from taichi_gcm.engine.materials import parameter_set
-    from taichi_gcm.labtests.scene import SceneSettings, build_scene
+    from taichi_gcm.materials import parameter_set
+    from taichi_gcm.runner.scene import SceneSettings, build_scene
     from taichi_gcm.engine.solver import Solver
     from benchmarks.specimens import specimen
     d = specimen(cfg["specimen"])

@@ -53,7 +53,7 @@ def parse_case(text: str) -> tuple[str, str, float]:
 
 def request(test: str, assembly: str, confinement: float, params: str, path: str | None):
     """The RunRequest of a case: the reference (path None) or a fast path."""
-    from taichi_gcm.labtests.request import RunRequest
+    from taichi_gcm.runner.request import RunRequest
     from taichi_gcm.labtests import LAB_TESTS
     fast = FAST_PATHS[path] if path else dict(rate_multiple=1.0, rate_control="fixed")
     return RunRequest(test=test, params=params, assembly=assembly, confinement_MPa=confinement,

@@ -7,7 +7,7 @@ Shows the library API end to end: a scene built with ModelBuilder (inside
 """
 from taichi_gcm.engine import backend
 from taichi_gcm import parameter_set
-from taichi_gcm.scenes.cube import run_cube_compression
+from taichi_gcm.verification.cube import run_cube_compression
 
 if __name__ == "__main__":
     backend.init("cpu")

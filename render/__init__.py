@@ -32,7 +32,7 @@ from .plots import (
     envelope_points, fit_mohr_coulomb, plot_crack_counts, plot_envelope, plot_load_displacement, plot_run,
     plot_stress_strain,
 )
-from .scene import VIEWS
+from taichi_gcm.render.views import VIEWS
 from .style import SHEAR_RGB, TENSION_RGB
 from .vtk_out import write_vtk
 

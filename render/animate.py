@@ -2,7 +2,7 @@
 
 Each frame shows the cracks logged up to that frame's step (``cracks.csv`` is sorted
 by step, so "cumulative up to step s" is a prefix of the log) on the crack-map scene of
-``render.scene``, next to a side panel with the stress-strain curve (load-displacement
+``render.views``, next to a side panel with the stress-strain curve (load-displacement
 for a Brazilian test) and the current point marked. A thin bar along the bottom edge
 shows progress through the test.
 
@@ -20,7 +20,7 @@ import numpy as np
 
 from taichi_gcm.labtests import LAB_TESTS
 
-from . import scene, style
+from . import style, views
 from .errors import RenderArgumentError, RenderDependencyError
 from .meshes import disc_polygons
 from .plots import STRAIN_UNIT
@@ -44,7 +44,7 @@ class _GrowingDiscs:
         return int(np.searchsorted(self.steps, step, side="right"))
 
     def prefix(self, k: int):
-        pv = scene.pyvista_offscreen()
+        pv = views.pyvista_offscreen()
         return pv.PolyData(self.points[: k * self.sides], self.faces[: k * (self.sides + 1)])
 
 
@@ -124,20 +124,20 @@ def animate_cracks(run_dir: str | Path, out_path: str | Path | None = None, fram
     out_path: ``.gif`` (default ``RUN_DIR/crack_growth.gif``) or ``.mp4`` (needs
     imageio-ffmpeg, else ``RenderDependencyError``).
     frames: number of frames (>= 2), at steps evenly spaced over the history.
-    view: crack-map view (``render.scene.VIEWS``); size: whole frame (width, height) px,
+    view: crack-map view (``render.views.VIEWS``); size: whole frame (width, height) px,
     about 60 % of the width for the 3-D view and the rest for the curve panel.
     fps: frames per second. cut: remove the y < 0 half (as ``view="cut"``).
     Returns the written path.
     """
     run_dir = require_run_dir(run_dir)
     out_path = Path(out_path) if out_path is not None else run_dir / "crack_growth.gif"
-    size = scene.check_size(size)
+    size = views.check_size(size)
     if not isinstance(frames, (int, np.integer)) or frames < 2:
         raise RenderArgumentError(f"frames must be an integer >= 2, got {frames!r}")
     if not fps > 0:
         raise RenderArgumentError(f"fps must be positive, got {fps!r}")
-    if view not in scene.VIEWS:
-        raise RenderArgumentError(f"unknown view {view!r}; choose from {', '.join(scene.VIEWS)}")
+    if view not in views.VIEWS:
+        raise RenderArgumentError(f"unknown view {view!r}; choose from {', '.join(views.VIEWS)}")
     writer_kwargs = _writer_kwargs(out_path, fps)
     cut = cut or view == "cut"
 
@@ -146,28 +146,28 @@ def animate_cracks(run_dir: str | Path, out_path: str | Path | None = None, fram
     history = load_history(run_dir)
     cracks = load_cracks(run_dir)
     if cut:
-        cracks = cracks.select(scene.cut_mask(cracks, geometry))
+        cracks = cracks.select(views.cut_mask(cracks, geometry))
     growing = {m: _GrowingDiscs(cracks.select(cracks.mode == i)) for i, m in enumerate(CRACK_MODES)}
 
     view_size = (max(16, int(round(0.6 * size[0]))), size[1])
     panel = _CurvePanel(history, LAB_TESTS[result["test"]].plot == "load_displacement",
                         (size[0] - view_size[0], size[1]),
-                        title=scene.run_title(result))
+                        title=views.run_title(result))
     steps = frame_steps(history["step"], frames)
 
     images = []
-    plotter = scene.new_plotter(view_size)
+    plotter = views.new_plotter(view_size)
     try:
-        scene.add_outline(plotter, geometry, cut=cut)
-        ppm = scene.set_view(plotter, geometry, view, view_size)
-        scene.add_scale_bar(plotter, ppm, scene.scale_bar_length(geometry.diameter), view_size)
+        views.add_outline(plotter, geometry, cut=cut)
+        ppm = views.set_view(plotter, geometry, view, view_size)
+        views.add_scale_bar(plotter, ppm, views.scale_bar_length(geometry.diameter), view_size)
         for i, step in enumerate(steps):
             counts = {m: g.count_at(step) for m, g in growing.items()}
             for mode, k in counts.items():
                 if k:
                     plotter.add_mesh(growing[mode].prefix(k), color=style.rgb_float(style.MODE_RGB[mode]),
                                      lighting=False, name=f"cracks_{mode}", reset_camera=False, render=False)
-            scene.add_legend(plotter, cracks, view_size, title=f"step {step}", counts=counts)
+            views.add_legend(plotter, cracks, view_size, title=f"step {step}", counts=counts)
             plotter.render()
             frame = np.hstack([plotter.screenshot(return_img=True)[..., :3], panel.image(step)])
             bar = max(2, size[1] // 150)

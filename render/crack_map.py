@@ -7,7 +7,7 @@ radius = rb * sqrt(1 / points per bond), the point's share of the bond area -- c
 one mesh built by ``render.meshes.disc_polygons`` in a single vectorised call. They sit
 inside a faint translucent outline of the specimen (cylinder or Brazilian disc, from
 ``result.json["geometry"]``), with a title, a legend with the count of each mode (or
-"no cracks") and a scale bar. The views are those of ``render.scene.VIEWS``; ``cut``
+"no cracks") and a scale bar. The views are those of ``render.views.VIEWS``; ``cut``
 removes the front half (y < 0) so cracks inside the specimen are visible; ``until``
 ("peak" or a step) draws only the cracks formed up to then: a specimen taken to 70%
 post-peak is cracked nearly everywhere, the pattern at the peak shows where it failed.
@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from . import scene
+from . import views
 from .errors import RenderArgumentError
 from .run_io import geometry_of, load_cracks, load_result, peak_step, require_run_dir
 
@@ -46,21 +46,21 @@ def _render_jobs(run_dir: Path, jobs: list[tuple[str, bool, Path]],
     last, suffix = until_step(run_dir, result, until)
     if last is not None:
         cracks = cracks.select(cracks.step <= last)
-    title = scene.run_title(result) + suffix
-    bar = scene.scale_bar_length(geometry.diameter)
+    title = views.run_title(result) + suffix
+    bar = views.scale_bar_length(geometry.diameter)
     for cut in (False, True):
         todo = [(view, out_png) for view, c, out_png in jobs if c == cut]
         if not todo:
             continue
-        shown = cracks.select(scene.cut_mask(cracks, geometry)) if cut else cracks
-        plotter = scene.new_plotter(size)
+        shown = cracks.select(views.cut_mask(cracks, geometry)) if cut else cracks
+        plotter = views.new_plotter(size)
         try:
-            scene.add_outline(plotter, geometry, cut=cut)
-            scene.add_cracks(plotter, shown)
-            scene.add_legend(plotter, shown, size, title=f"{title} - cut y >= 0" if cut else title)
+            views.add_outline(plotter, geometry, cut=cut)
+            views.add_cracks(plotter, shown)
+            views.add_legend(plotter, shown, size, title=f"{title} - cut y >= 0" if cut else title)
             for view, out_png in todo:
-                ppm = scene.set_view(plotter, geometry, view, size)
-                scene.add_scale_bar(plotter, ppm, bar, size)
+                ppm = views.set_view(plotter, geometry, view, size)
+                views.add_scale_bar(plotter, ppm, bar, size)
                 out_png.parent.mkdir(parents=True, exist_ok=True)
                 plotter.render()
                 plotter.screenshot(str(out_png))
@@ -75,7 +75,7 @@ def render_crack_map(run_dir: str | Path, out_png: str | Path, view: str = "iso"
 
     run_dir: a run directory (needs result.json and cracks.csv).
     out_png: the image to write (parent folders are created).
-    view: "front", "side", "top", "iso" or "cut" (see ``render.scene``).
+    view: "front", "side", "top", "iso" or "cut" (see ``render.views``).
     size: (width, height) in pixels.
     cut: remove the y < 0 half of the specimen and its cracks (``view="cut"`` implies
     it; with another view it cuts and keeps that camera).
@@ -84,25 +84,25 @@ def render_crack_map(run_dir: str | Path, out_png: str | Path, view: str = "iso"
     Returns the PNG path.
     """
     run_dir = require_run_dir(run_dir)
-    size = scene.check_size(size)
-    if view not in scene.VIEWS:
-        raise RenderArgumentError(f"unknown view {view!r}; choose from {', '.join(scene.VIEWS)}")
+    size = views.check_size(size)
+    if view not in views.VIEWS:
+        raise RenderArgumentError(f"unknown view {view!r}; choose from {', '.join(views.VIEWS)}")
     return _render_jobs(run_dir, [(view, cut or view == "cut", Path(out_png))], size, until)[0]
 
 
 def render_crack_views(run_dir: str | Path, out_dir: str | Path | None = None,
-                       views: tuple[str, ...] | list[str] = scene.VIEWS,
+                       views: tuple[str, ...] | list[str] = views.VIEWS,
                        size: tuple[int, int] = (1200, 900), until=None) -> list[Path]:
     """Render ``crack_<view>.png`` for each of ``views`` (default front, side, top, iso,
     cut) into ``out_dir`` (default: the run directory); with ``until`` (see
     ``render_crack_map``) ``crack_<view>_peak.png`` / ``crack_<view>_step<N>.png``.
     Returns the PNG paths in ``views`` order."""
     run_dir = require_run_dir(run_dir)
-    size = scene.check_size(size)
-    bad = [v for v in views if v not in scene.VIEWS]
+    size = views.check_size(size)
+    bad = [v for v in views if v not in views.VIEWS]
     if bad or not views:
         raise RenderArgumentError(
-            f"unknown view(s) {', '.join(bad) or '(none given)'}; choose from {', '.join(scene.VIEWS)}")
+            f"unknown view(s) {', '.join(bad) or '(none given)'}; choose from {', '.join(views.VIEWS)}")
     out_dir = Path(out_dir) if out_dir is not None else run_dir
     tag = "" if until is None else "_peak" if until == "peak" else f"_step{until}"
     jobs = [(v, v == "cut", out_dir / f"crack_{v}{tag}.png") for v in dict.fromkeys(views)]

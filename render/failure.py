@@ -21,7 +21,7 @@ import numpy as np
 
 from taichi_gcm.labtests import LAB_TESTS
 
-from . import scene, style
+from . import style, views
 from .run_io import geometry_of, load_cracks, load_history, load_result, require_run_dir
 
 STEP_CMAP = "viridis"
@@ -33,8 +33,8 @@ POINT_RGB = (110, 110, 110)
 
 
 def _shot(plotter, geometry, view, size, out_png=None):
-    ppm = scene.set_view(plotter, geometry, view, size)
-    scene.add_scale_bar(plotter, ppm, scene.scale_bar_length(geometry.diameter), size)
+    ppm = views.set_view(plotter, geometry, view, size)
+    views.add_scale_bar(plotter, ppm, views.scale_bar_length(geometry.diameter), size)
     plotter.render()
     if out_png is None:
         return plotter.screenshot(return_img=True)
@@ -44,7 +44,7 @@ def _shot(plotter, geometry, view, size, out_png=None):
 
 
 def _title_text(plotter, text: str, size) -> None:
-    fs = max(8, int(0.7 * scene.font_size(size)))
+    fs = max(8, int(0.7 * views.font_size(size)))
     lines = text.count("\n") + 1
     plotter.add_text(text, position=(int(0.02 * size[0]) + 4, size[1] - int(0.02 * size[1]) - lines * int(fs * 1.9)),
                      font_size=fs, color=style.rgb_float(style.TEXT_RGB), name="legend_title", render=False)
@@ -52,25 +52,25 @@ def _title_text(plotter, text: str, size) -> None:
 
 def render_crack_steps(run_dir, out_png, view: str = "cut", size=(1200, 900)) -> Path:
     """Every crack disc coloured by its formation step (``STEP_CMAP``, colour bar in steps);
-    ``view`` as in ``render.scene.VIEWS`` ("cut" removes the y < 0 half). Returns the PNG."""
+    ``view`` as in ``render.views.VIEWS`` ("cut" removes the y < 0 half). Returns the PNG."""
     run_dir = require_run_dir(run_dir)
-    size = scene.check_size(size)
+    size = views.check_size(size)
     result = load_result(run_dir)
     geometry = geometry_of(result, run_dir / "result.json")
     cracks = load_cracks(run_dir)
     if view == "cut":
-        cracks = cracks.select(scene.cut_mask(cracks, geometry))
-    plotter = scene.new_plotter(size)
+        cracks = cracks.select(views.cut_mask(cracks, geometry))
+    plotter = views.new_plotter(size)
     try:
-        scene.add_outline(plotter, geometry, cut=view == "cut")
+        views.add_outline(plotter, geometry, cut=view == "cut")
         if len(cracks):
-            mesh = scene.crack_disc_mesh(cracks)
+            mesh = views.crack_disc_mesh(cracks)
             mesh.cell_data["step"] = cracks.step.astype(float)
             plotter.add_mesh(mesh, scalars="step", cmap=STEP_CMAP, lighting=False, name="cracks_step",
                              render=False, scalar_bar_args=dict(title="step formed", color="black",
                                                                 vertical=True, position_x=0.86, fmt="%.0f",
                                                                 position_y=0.2, height=0.6, width=0.05))
-        _title_text(plotter, f"{scene.run_title(result)}\n{len(cracks)} cracks coloured by the step they formed"
+        _title_text(plotter, f"{views.run_title(result)}\n{len(cracks)} cracks coloured by the step they formed"
                              + (" (cut y >= 0)" if view == "cut" else ""), size)
         return _shot(plotter, geometry, "front" if view == "cut" else view, size, out_png)
     finally:
@@ -91,7 +91,7 @@ def _hull_polygon(points: np.ndarray, centroid: np.ndarray, normal: np.ndarray) 
 
 def plane_patches(fractures: dict) -> list:
     """One pyvista polygon per detected plane of ``analysis`` macro_fractures (details=True)."""
-    pv = scene.pyvista_offscreen()
+    pv = views.pyvista_offscreen()
     pts = np.asarray(fractures["bond_centres"])
     patches = []
     for plane in fractures["planes"]:
@@ -107,22 +107,22 @@ def render_fracture_planes(run_dir, out_png, report: dict | None = None, which: 
     each plane's dip and concentration in the legend. ``report``: an ``analyse_run(...,
     details=True)`` result (computed when None). Returns the PNG."""
     run_dir = require_run_dir(run_dir)
-    size = scene.check_size(size)
+    size = views.check_size(size)
     result = load_result(run_dir)
     geometry = geometry_of(result, run_dir / "result.json")
     if report is None:
         from taichi_gcm.analysis import analyse_run
         report = analyse_run(run_dir, details=True)
     fractures = report["macro_fractures"][which]
-    pv = scene.pyvista_offscreen()
-    plotter = scene.new_plotter(size)
+    pv = views.pyvista_offscreen()
+    plotter = views.new_plotter(size)
     try:
-        scene.add_outline(plotter, geometry)
+        views.add_outline(plotter, geometry)
         pts = np.asarray(fractures["bond_centres"])
         if len(pts):
             plotter.add_mesh(pv.PolyData(pts), color=style.rgb_float(POINT_RGB), point_size=3,
                              render_points_as_spheres=False, lighting=False, name="full_bonds", render=False)
-        fs = max(8, int(0.7 * scene.font_size(size)))
+        fs = max(8, int(0.7 * views.font_size(size)))
         y = size[1] - int(0.02 * size[1]) - 4 * int(fs * 1.9)
         for i, (plane, patch) in enumerate(zip(fractures["planes"], plane_patches(fractures))):
             rgb = style.rgb_float(PLANE_RGB[i % len(PLANE_RGB)])
@@ -132,7 +132,7 @@ def render_fracture_planes(run_dir, out_png, report: dict | None = None, which: 
                              position=(int(0.02 * size[0]) + 4, y), font_size=fs, color=rgb, name=f"plane_label_{i}",
                              render=False)
             y -= int(fs * 1.9)
-        _title_text(plotter, f"{scene.run_title(result)}\nplanes through the bonds fully cracked "
+        _title_text(plotter, f"{views.run_title(result)}\nplanes through the bonds fully cracked "
                              f"{'after the peak' if which == 'post_peak' else 'at the end'}", size)
         return _shot(plotter, geometry, view, size, out_png)
     finally:
@@ -157,22 +157,22 @@ def render_failure_panel(run_dir, out_png, size=(500, 700), view: str = "cut") -
     import imageio.v3 as iio
 
     run_dir = require_run_dir(run_dir)
-    size = scene.check_size(size)
+    size = views.check_size(size)
     result = load_result(run_dir)
     geometry = geometry_of(result, run_dir / "result.json")
     cracks = load_cracks(run_dir)
     history = load_history(run_dir)
     cut = view == "cut"
     if cut:
-        cracks = cracks.select(scene.cut_mask(cracks, geometry))
+        cracks = cracks.select(views.cut_mask(cracks, geometry))
     images = []
     for label, step in panel_steps(history, LAB_TESTS[result["test"]].curve):
         shown = cracks.select(cracks.step <= step)
-        plotter = scene.new_plotter(size)
+        plotter = views.new_plotter(size)
         try:
-            scene.add_outline(plotter, geometry, cut=cut)
-            scene.add_cracks(plotter, shown)
-            scene.add_legend(plotter, shown, size, title=f"{label}, step {step}")
+            views.add_outline(plotter, geometry, cut=cut)
+            views.add_cracks(plotter, shown)
+            views.add_legend(plotter, shown, size, title=f"{label}, step {step}")
             images.append(_shot(plotter, geometry, "front" if cut else view, size)[..., :3])
         finally:
             plotter.close()

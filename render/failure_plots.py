@@ -172,7 +172,7 @@ def plot_magnitude_frequency(report: dict, out_png, title: str = "") -> Path:
 def plot_failure(run_dir, out_dir, report: dict) -> list[Path]:
     """failure_curves.png, failure_damage.png, failure_rose.png, failure_mf.png of a run into
     ``out_dir``; ``report``: its ``analyse_run(..., details=True)``."""
-    from .scene import run_title
+    from taichi_gcm.render.views import run_title
 
     out_dir = Path(out_dir)
     result, history = load_result(run_dir), load_history(run_dir)

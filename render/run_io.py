@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from taichi_gcm.labtests import LAB_TESTS
-from taichi_gcm.runformat import CRACK_COLUMNS, CRACK_MODES, HISTORY_BASE_COLUMNS, HISTORY_COLUMNS  # noqa: F401
+from taichi_gcm.rundir.formats import CRACK_COLUMNS, CRACK_MODES, HISTORY_BASE_COLUMNS, HISTORY_COLUMNS  # noqa: F401
 
 from .errors import RunDirNotFoundError, RunFileError, RunFileNotFoundError
 

@@ -35,7 +35,7 @@ import numpy as np
 
 from taichi_gcm.engine.schema import POINT_CRACKED
 
-from . import scene
+from . import views
 from .meshes import segment_lines, square_quads
 from .run_io import (
     Cracks, final_step, geometry_of, list_snapshots, load_cracks, load_particles, load_result, load_snapshot,
@@ -80,7 +80,7 @@ def state_meshes(state: dict, x_initial: np.ndarray, bonds: np.ndarray, geometry
     state: arrays x, r, v, w (N, ...), point_state (M, P), wall_point, wall_normal
     (W, 3), wall_kind (W,); x_initial (N, 3) [m]; bonds (M, 2).
     """
-    pv = scene.pyvista_offscreen()
+    pv = views.pyvista_offscreen()
     x = np.asarray(state["x"], dtype=float)
     particles = pv.PolyData(x)
     particles.point_data["radius"] = np.asarray(state["r"], dtype=float)
@@ -111,7 +111,7 @@ def state_meshes(state: dict, x_initial: np.ndarray, bonds: np.ndarray, geometry
 def crack_points(cracks: Cracks, step: int):
     """PolyData point cloud of the cracks logged at or before ``step``: one vertex per
     cracked bond point, point arrays mode (0 tension, 1 shear), step, bond, normal, rb."""
-    pv = scene.pyvista_offscreen()
+    pv = views.pyvista_offscreen()
     upto = cracks.select(cracks.step <= step)
     cloud = pv.PolyData(np.asarray(upto.position, dtype=float).reshape(-1, 3))
     cloud.point_data["mode"] = upto.mode.astype(np.int32)

@@ -13,9 +13,9 @@ One call runs a lab test (the run of ``taichi-gcm run``) and returns a ``LabResu
 first use so that ``import taichi_gcm`` stays light.
 """
 from taichi_gcm.errors import BlowUpError, CapacityError, GcmError, InputError
-from taichi_gcm.engine.materials import PARAMETER_SETS, Material, parameter_set
+from taichi_gcm.materials import PARAMETER_SETS, Material, parameter_set
 
-__version__ = "0.2.0"   # the one place; pyproject.toml reads it
+from taichi_gcm.version import __version__
 
 __all__ = ["BlowUpError", "CapacityError", "GcmError", "InputError", "LabResult", "Material", "PARAMETER_SETS",
            "load_result", "parameter_set", "run_test", "__version__"]

@@ -46,8 +46,8 @@ def run_in_dir(request, out, *, arch: str = "cpu", threads: int | None = None, p
     The one implementation behind ``taichi-gcm run`` and ``run_test`` (crack maps are
     drawn by the caller, ``write_crack_maps``). ``out`` holding an earlier run is
     refused unless ``overwrite``; it is locked from here to the end of the run (rundir)."""
-    from taichi_gcm.labtests.request import check_run, run_request
-    from taichi_gcm.rundir import locked
+    from taichi_gcm.runner.request import check_run, run_request
+    from taichi_gcm.rundir.lock import locked
     checked = check_run(request, out, checkpoint_every, snapshot_every, overwrite)
     with locked(out, note=f"{request.test} run"):              # a second writer is refused before Taichi starts
         from taichi_gcm.engine.backend import init
@@ -92,7 +92,7 @@ def run_test(test: str, assembly: str | None = None, params: str = "GCM-A1", out
 
     Raises InputError for bad input (before any work), another GcmError if the run fails.
     """
-    from taichi_gcm.labtests.request import RunRequest
+    from taichi_gcm.runner.request import RunRequest
     known = [f.name for f in fields(RunRequest) if f.name not in ("test", "params", "assembly")]
     unknown = sorted(set(options) - set(known))
     if unknown:

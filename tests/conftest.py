@@ -37,11 +37,11 @@ def assembly_cache(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def tiny(assembly_cache):
-    from taichi_gcm.labtests.request import load_assembly
+    from taichi_gcm.runner.request import load_assembly
     return load_assembly("tiny")
 
 
 @pytest.fixture(scope="session")
 def tiny_disc(assembly_cache):
-    from taichi_gcm.labtests.request import load_assembly
+    from taichi_gcm.runner.request import load_assembly
     return load_assembly("tiny-disc")

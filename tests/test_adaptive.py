@@ -46,7 +46,7 @@ class _Stub:
     def __init__(self, rate, height, radius, record_every):
         import numpy as np
         from types import SimpleNamespace
-        from taichi_gcm.labtests.driver import Driver
+        from taichi_gcm.runner.driver import Driver
         self.np = np
         n = np.array([[-1.0, 0, 0], [1.0, 0, 0], [0, -1.0, 0], [0, 1.0, 0]])     # inward normals
         self.walls = np.zeros((6, 3))
@@ -109,7 +109,7 @@ def test_each_test_runs_at_its_measured_default_and_a_given_rate_is_fixed():
 
 
 def test_a_run_records_the_rate_and_control_it_ran_with(tmp_path, tiny_disc):
-    from taichi_gcm.labtests.request import RunRequest, check_request, run_request
+    from taichi_gcm.runner.request import RunRequest, check_request, run_request
     req = RunRequest(test="brazilian", assembly="tiny-disc", max_steps=300)
     assert (check_request(req).load.rate, check_request(req).load.rate_control) == (0.75e-9, "adaptive")
     res = run_request(req, tmp_path / "run")
@@ -120,7 +120,7 @@ def test_a_run_records_the_rate_and_control_it_ran_with(tmp_path, tiny_disc):
 def test_a_softening_set_runs_at_the_papers_rate_unless_told():
     """The fast defaults were measured with the brittle law; GCM-G3 (softening, cap) reads q_u
     +3.6 % at 4x on coarse (docs/granite.md): its tests default to the paper's rate, fixed."""
-    from taichi_gcm.engine.materials import parameter_set
+    from taichi_gcm.materials import parameter_set
     from taichi_gcm.labtests import BRAZILIAN, UNIAXIAL
     from taichi_gcm.labtests.loading import LoadSettings
     g3, a1 = parameter_set("GCM-G3"), parameter_set("GCM-A1")

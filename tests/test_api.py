@@ -147,7 +147,7 @@ def test_brazilian_result_is_the_tensile_strength(tiny_disc, tmp_path):
 
 def test_import_stays_light():
     code = ("import sys, taichi_gcm; taichi_gcm.run_test, taichi_gcm.LabResult; "
-            "heavy = [m for m in ('taichi', 'pyvista', 'matplotlib', 'taichi_gcm.labtests.request') if m in sys.modules]; "
+            "heavy = [m for m in ('taichi', 'pyvista', 'matplotlib', 'taichi_gcm.runner.request') if m in sys.modules]; "
             "assert not heavy, heavy; assert 'run_test' in taichi_gcm.__all__")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
@@ -243,7 +243,7 @@ def test_pvd_series_of_a_run_with_snapshots(tiny, tmp_path):
 def test_a_resumed_run_takes_the_same_snapshots(tiny, tmp_path):
     """Stopped after its checkpoint at step 300 (the later files removed, as after a kill),
     the run resumes and writes the snapshots it had not written yet, the same arrays."""
-    from taichi_gcm.labtests.request import resume_run
+    from taichi_gcm.runner.request import resume_run
     run = tmp_path / "run"
     taichi_gcm.run_test("uniaxial", assembly="tiny", out=run, render=False, checkpoint_every=300,
                         snapshot_every=100, **dict(SHORT, max_steps=600))

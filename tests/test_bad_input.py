@@ -20,9 +20,9 @@ import pytest
 
 from taichi_gcm.engine import backend
 from taichi_gcm.genesis.assembly import FORMAT
-from taichi_gcm.labtests.checkpoint import decode, encode
+from taichi_gcm.rundir.checkpoint import decode, encode
 from taichi_gcm.cli import main
-from taichi_gcm.runformat import HISTORY_COLUMNS
+from taichi_gcm.rundir.formats import HISTORY_COLUMNS
 
 import input_texts  # noqa: E402  (tests/input_texts.py)
 from input_texts import A1, SPEC  # noqa: E402
@@ -52,7 +52,7 @@ def npz(**arrays) -> bytes:
 @pytest.fixture(scope="module")
 def base(tmp_path_factory, assembly_cache):
     """A finished tiny uniaxial run with checkpoints, the tiny assemblies' arrays."""
-    from taichi_gcm.labtests.request import load_assembly
+    from taichi_gcm.runner.request import load_assembly
     root = tmp_path_factory.mktemp("bad-input-base")
     run = root / "run"
     assert main(["run", "uniaxial", "--assembly", "tiny", "--max-steps", "300", "--checkpoint-every", "100",

@@ -4,12 +4,12 @@ import numpy as np
 import pytest
 
 from taichi_gcm.engine.batch import Batch, merge
-from taichi_gcm.engine.materials import parameter_set
+from taichi_gcm.materials import parameter_set
 from taichi_gcm.engine.solver import Solver
 from taichi_gcm.errors import InputError
-from taichi_gcm.labtests.batch import run_requests
-from taichi_gcm.labtests.request import RunRequest, run_request
-from taichi_gcm.labtests.scene import SceneSettings, build_scene
+from taichi_gcm.runner.batch import run_requests
+from taichi_gcm.runner.request import RunRequest, run_request
+from taichi_gcm.runner.scene import SceneSettings, build_scene
 
 A1 = parameter_set("GCM-A1")
 

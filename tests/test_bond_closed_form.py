@@ -9,8 +9,8 @@ import pytest
 
 from taichi_gcm.engine import schema as K
 from taichi_gcm.engine.layouts import disc_moments, parse_layout
-from taichi_gcm.engine.materials import parameter_set
-from taichi_gcm.scenes.pair import drive, make_pair
+from taichi_gcm.materials import parameter_set
+from taichi_gcm.verification.pair import drive, make_pair
 
 A1 = parameter_set("GCM-A1")
 R = 1e-3

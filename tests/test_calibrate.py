@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from taichi_gcm.engine.materials import parameter_set
+from taichi_gcm.materials import parameter_set
 from taichi_gcm.errors import InputError
 from taichi_gcm.studies import calibrate
 from taichi_gcm.studies.calibrate import CalibrationSettings, jacobian_points, run_calibration

@@ -80,7 +80,7 @@ def test_a_restarted_campaign_reuses_finished_runs_only(pool_campaign):
 
 
 def test_a_run_still_hardening_at_the_strain_cap_is_left_out_of_the_fit():
-    from taichi_gcm.studies.campaign import peak_reached
+    from taichi_gcm.labtests import peak_reached
     settings = CampaignSettings(sets=("GCM-A1",), confinements_MPa=(10.0, 40.0))
     runs = plan(settings)
     cap = dict(load_settings=dict(max_strain=0.02))
@@ -102,7 +102,7 @@ def test_strain_caps_default_per_test_and_a_shorter_capped_run_is_redone(tmp_pat
     import json
     from dataclasses import replace
     from taichi_gcm.studies.campaign import finished_result
-    from taichi_gcm.labtests.request import RunRequest
+    from taichi_gcm.runner.request import RunRequest
     from taichi_gcm.labtests.loading import LoadSettings
     assert LoadSettings().max_strain_for("triaxial") == 0.06
     assert LoadSettings().max_strain_for("uniaxial") == LoadSettings().max_strain_for("brazilian") == 0.02

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from taichi_gcm.labtests import checkpoint as C
+from taichi_gcm.rundir import checkpoint as C
 from taichi_gcm.cli import main
 
 # a short uniaxial run on the tiny cylinder that cracks (4x the tests' usual rate)
@@ -47,7 +47,7 @@ def newest_step(ckpt_dir):
 
 def test_sigkill_mid_run_then_resume_is_bit_identical(tmp_path, assembly_cache):
     killed = tmp_path / "killed"
-    proc = subprocess.Popen([sys.executable, "-m", "taichi_gcm.cli", *RUN, "--checkpoint-every", "200",
+    proc = subprocess.Popen([sys.executable, "-m", "taichi_gcm", *RUN, "--checkpoint-every", "200",
                              "--out", str(killed)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 240
     while time.time() < deadline and proc.poll() is None and newest_step(killed / "checkpoints") < 600:
@@ -150,7 +150,7 @@ def test_a_model_that_does_not_match_the_checkpoint_is_refused(checkpointed_run,
 def test_a_checkpoint_written_before_cracks_at_peak_existed_resumes(checkpointed_run, tmp_path):
     """A checkpoint of a version that did not record the crack count at the peak (the
     post-peak stop's rule since session 9) resumes, and the run ends as the uninterrupted one."""
-    from taichi_gcm.labtests.driver import Driver
+    from taichi_gcm.runner.driver import Driver
     for path in copy_checkpoints(checkpointed_run, tmp_path):
         ck = C.read(path)
         del ck.meta["driver"]["cracks_at_peak"]
@@ -227,11 +227,11 @@ def test_every_piece_of_run_state_is_checkpointed_or_derived(tiny):
     """A guard for later changes: new mutable state on the Solver, the State or the
     protocol driver must be added to the checkpoint (checkpoint.solver_arrays /
     restore_solver, Driver.SCALARS / ARRAYS) or listed here as derived."""
-    from taichi_gcm.engine.materials import parameter_set
-    from taichi_gcm.labtests.driver import Driver
+    from taichi_gcm.materials import parameter_set
+    from taichi_gcm.runner.driver import Driver
     from taichi_gcm.labtests.loading import LoadSettings
-    from taichi_gcm.runio import HistoryWriter
-    from taichi_gcm.labtests.scene import build_scene
+    from taichi_gcm.rundir.writer import HistoryWriter
+    from taichi_gcm.runner.scene import build_scene
     from taichi_gcm.engine.solver import Solver
     sc = build_scene("triaxial", tiny.x, tiny.r, tiny.edges, tiny.geometry, parameter_set("GCM-A1"))
     sv = Solver(sc.model, sync_every=50)
@@ -284,7 +284,7 @@ def test_resume_runs_on_the_threads_the_run_was_started_with(checkpointed_run, t
     --threads still overrides it. (Taichi's threads are fixed once per process, so the
     thread count handed to init is what is checked here.)"""
     from taichi_gcm.engine import backend
-    from taichi_gcm.labtests import request
+    from taichi_gcm.runner import request
     monkeypatch.delenv("TAICHI_GCM_THREADS", raising=False)
     started = json.loads((checkpointed_run / "result.json").read_text())["provenance"]["threads"]
     cont = tmp_path / "cont"

@@ -5,8 +5,8 @@ import pytest
 from scipy.spatial import cKDTree
 
 from taichi_gcm.engine.builder import ModelBuilder
-from taichi_gcm.engine.materials import parameter_set
-from taichi_gcm.scenes.cube import lattice_cube
+from taichi_gcm.materials import parameter_set
+from taichi_gcm.verification.cube import lattice_cube
 from taichi_gcm.engine.solver import Solver
 
 A1 = parameter_set("GCM-A1")

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from taichi_gcm.engine.materials import parameter_set
-from taichi_gcm.scenes.cube import run_cube_compression
+from taichi_gcm.materials import parameter_set
+from taichi_gcm.verification.cube import run_cube_compression
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -33,10 +33,10 @@ def test_cube_example_script_runs():
 
 
 def test_cube_from_the_cli(tmp_path):
-    out = subprocess.run([sys.executable, "-m", "taichi_gcm.cli", "cube", "--n-side", "4", "--steps", "400",
+    out = subprocess.run([sys.executable, "-m", "taichi_gcm", "cube", "--n-side", "4", "--steps", "400",
                           "--out", str(tmp_path)], capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr
     res = json.loads((tmp_path / "result.json").read_text())
     assert res["n_particles"] == 64 and res["steps"] == 400
-    from taichi_gcm.runformat import HISTORY_COLUMNS
+    from taichi_gcm.rundir.formats import HISTORY_COLUMNS
     assert (tmp_path / "history.csv").read_text().splitlines()[0] == ",".join(HISTORY_COLUMNS)

@@ -15,10 +15,10 @@ import numpy as np
 import pytest
 
 from taichi_gcm.engine.builder import ModelBuilder
-from taichi_gcm.engine.materials import parameter_set
+from taichi_gcm.materials import parameter_set
 from taichi_gcm.engine.solver import Solver
 from taichi_gcm.errors import InputError
-from taichi_gcm.scenes.pair import make_pair
+from taichi_gcm.verification.pair import make_pair
 
 A1 = parameter_set("GCM-A1")
 R = 1e-3

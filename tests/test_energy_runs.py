@@ -9,7 +9,7 @@ import pytest
 
 from taichi_gcm.analysis import read_history
 from taichi_gcm.cli import main
-from taichi_gcm.runformat import ENERGY_COLUMNS, ENERGY_TERMS
+from taichi_gcm.rundir.formats import ENERGY_COLUMNS, ENERGY_TERMS
 
 RATE = 1e-8
 

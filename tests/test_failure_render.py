@@ -119,7 +119,7 @@ def test_failure_panel_has_four_panels_with_growing_cracks(tmp_path):
 
 
 def test_cli_failure_writes_the_pictures_and_the_analytics(plane_run, tmp_path, capsys):
-    from taichi_gcm.render.cli import main
+    from taichi_gcm.cli.render import main
 
     assert main([str(plane_run), "--failure", "--friction-angle", "30", "--size", "600x450",
                  "--out", str(tmp_path / "out")]) == 0

@@ -13,6 +13,7 @@ import pytest
 from scipy.spatial import Delaunay
 from scipy.spatial.distance import pdist, squareform
 
+from taichi_gcm.cli import genesis as genesis_cli
 from taichi_gcm.genesis import pipeline as genesis
 from taichi_gcm.genesis.assembly import Assembly, vessel_of, vessel_volume
 from taichi_gcm.genesis.specimen import resolve_assembly_spec
@@ -194,16 +195,16 @@ def test_make_bonds_drops_slivers_and_rescues_lonely_particles():
 def test_stats_table_and_cli(tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("TAICHI_GCM_CACHE", str(tmp_path / "cache"))
     out = tmp_path / "tiny-disc.npz"
-    assert genesis.run_genesis_cli("tiny-disc", seed=None, no_cache=False, out=str(out)) == 0
+    assert genesis_cli.run("tiny-disc", seed=None, no_cache=False, out=str(out)) == 0
     text = capsys.readouterr().out
     assert "cache miss" in text and "bonds_per_particle" in text and "floaters" in text
     loaded = Assembly.load(out)
-    assert genesis.run_genesis_cli(str(out), seed=None, no_cache=False, out=None) == 0
+    assert genesis_cli.run(str(out), seed=None, no_cache=False, out=None) == 0
     table = capsys.readouterr().out.splitlines()
     assert any(line.split()[:2] == ["N", str(loaded.n_particles)] for line in table if line.strip())
     assert loaded.geometry["kind"] == "disc"
     with pytest.raises(genesis.InputError, match="seed"):
-        genesis.run_genesis_cli("tiny", seed=-1, no_cache=True, out=None)
+        genesis_cli.run("tiny", seed=-1, no_cache=True, out=None)
 
 
 def test_cache_hit_on_second_call(tmp_path, monkeypatch, tiny):

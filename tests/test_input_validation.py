@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from taichi_gcm.genesis.assembly import FORMAT
-from taichi_gcm.labtests.checkpoint import FORMAT_VERSION, HEADER, MAGIC
+from taichi_gcm.rundir.checkpoint import FORMAT_VERSION, HEADER, MAGIC
 from taichi_gcm.cli import main
 from taichi_gcm.errors import InputError
 
@@ -200,8 +200,8 @@ def test_each_malformed_input_has_its_own_message():
 
 
 def test_membrane_with_more_panels_than_the_specimen_can_fill_is_refused(tiny):
-    from taichi_gcm.engine.materials import parameter_set
-    from taichi_gcm.labtests.scene import MIN_PANEL_PARTICLES, SceneSettings, build_scene
+    from taichi_gcm.materials import parameter_set
+    from taichi_gcm.runner.scene import MIN_PANEL_PARTICLES, SceneSettings, build_scene
     args = ("triaxial", tiny.x, tiny.r, tiny.edges, tiny.geometry, parameter_set("GCM-A1"))
     with pytest.raises(InputError, match=r"32 x 16 panels on 246 particles.*use fewer panels"):
         build_scene(*args, SceneSettings(membrane_sectors=32, membrane_levels=16))

@@ -4,8 +4,8 @@ import pytest
 
 from taichi_gcm.engine.builder import ModelBuilder
 from taichi_gcm.errors import BlowUpError
-from taichi_gcm.engine.materials import parameter_set
-from taichi_gcm.scenes.cube import lattice_cube
+from taichi_gcm.materials import parameter_set
+from taichi_gcm.verification.cube import lattice_cube
 from taichi_gcm.engine.solver import Solver
 
 # strong enough that nothing cracks: a purely elastic cluster

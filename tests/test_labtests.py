@@ -12,10 +12,10 @@ import time
 import numpy as np
 import pytest
 
-from taichi_gcm.engine.materials import parameter_set
+from taichi_gcm.materials import parameter_set
 from taichi_gcm.labtests.loading import LoadSettings
-from taichi_gcm.labtests.run import run_lab_test
-from taichi_gcm.labtests.scene import build_scene
+from taichi_gcm.runner.run import run_lab_test
+from taichi_gcm.runner.scene import build_scene
 
 A1 = parameter_set("GCM-A1")
 FAST = 1e-8          # m per step: 4x the paper's rate, enough for these tiny specimens
@@ -132,7 +132,7 @@ def test_scene_rejects_the_wrong_specimen_shape(tiny, tiny_disc):
 
 
 def cli(*args, env=None, timeout=600):
-    return subprocess.run([sys.executable, "-m", "taichi_gcm.cli", *args], capture_output=True, text=True,
+    return subprocess.run([sys.executable, "-m", "taichi_gcm", *args], capture_output=True, text=True,
                           timeout=timeout, env=env)
 
 
@@ -161,7 +161,7 @@ def test_cli_bad_input_exits_2_without_a_result(args, needle, tmp_path, assembly
 
 def test_interrupted_run_keeps_its_history_and_writes_no_result(tmp_path, assembly_cache):
     env = dict(os.environ)
-    proc = subprocess.Popen([sys.executable, "-m", "taichi_gcm.cli", "run", "uniaxial", "--assembly", "tiny",
+    proc = subprocess.Popen([sys.executable, "-m", "taichi_gcm", "run", "uniaxial", "--assembly", "tiny",
                              "--rate", "1e-9", "--out", str(tmp_path), "--no-progress", "--no-render"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
     hist = tmp_path / "history.csv"
@@ -197,7 +197,7 @@ def test_rates_are_per_step_in_dynamic_mode_too(tiny, tmp_path, test):
     """In dynamic mode (real masses, dt ~1e-7 s) the loading rate and the servo limit are
     still metres per step: the platen travels rate x steps, and the membrane reaches its
     confinement (before the fix they were taken as m/s: the platen did not move)."""
-    from taichi_gcm.labtests.scene import SceneSettings
+    from taichi_gcm.runner.scene import SceneSettings
     sc = build_scene(test, tiny.x, tiny.r, tiny.edges, tiny.geometry, A1, SceneSettings(mode="dynamic"))
     assert sc.model.dt < 1e-5
     conf = 5e6 if test == "triaxial" else 0.0

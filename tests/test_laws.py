@@ -11,9 +11,9 @@ from taichi_gcm.engine import laws
 from taichi_gcm.engine import schema as S
 from taichi_gcm.engine.fields import vec3
 from taichi_gcm.engine.layouts import parse_layout
-from taichi_gcm.engine.materials import parameter_set
+from taichi_gcm.materials import parameter_set
 from taichi_gcm.genesis.packing import contact_stiffness
-from taichi_gcm.scenes.pair import drive, make_pair
+from taichi_gcm.verification.pair import drive, make_pair
 
 A1, A2 = parameter_set("GCM-A1"), parameter_set("GCM-A2")
 nd2 = ti.types.ndarray(dtype=ti.f64, ndim=2)

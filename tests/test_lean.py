@@ -6,11 +6,11 @@ import pytest
 
 from taichi_gcm.engine import schema as K
 from taichi_gcm.engine.builder import ModelBuilder
-from taichi_gcm.engine.materials import parameter_set
+from taichi_gcm.materials import parameter_set
 from taichi_gcm.labtests.loading import LoadSettings
-from taichi_gcm.labtests.run import run_lab_test
-from taichi_gcm.scenes.cube import lattice_cube
-from taichi_gcm.labtests.scene import build_scene
+from taichi_gcm.runner.run import run_lab_test
+from taichi_gcm.verification.cube import lattice_cube
+from taichi_gcm.runner.scene import build_scene
 from taichi_gcm.engine.solver import Solver
 from taichi_gcm.verification.suite import memory_layout
 

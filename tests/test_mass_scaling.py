@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from taichi_gcm.engine.builder import ModelBuilder
-from taichi_gcm.engine.materials import parameter_set
-from taichi_gcm.scenes.cube import compression_cube
+from taichi_gcm.materials import parameter_set
+from taichi_gcm.verification.cube import compression_cube
 from taichi_gcm.engine.solver import Solver
 
 ELASTIC = parameter_set("GCM-A1").with_(sigma_t=1e15, tau=1e15, name="elastic")

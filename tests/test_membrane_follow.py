@@ -9,14 +9,14 @@ import numpy as np
 import pytest
 
 from taichi_gcm.engine import schema as S
-from taichi_gcm.engine.materials import parameter_set
+from taichi_gcm.materials import parameter_set
 from taichi_gcm.engine.solver import Solver
-from taichi_gcm.labtests.driver import FOLLOW_VMAX_RATES, Driver
+from taichi_gcm.runner.driver import FOLLOW_VMAX_RATES, Driver
 from taichi_gcm.labtests.loading import LoadSettings
-from taichi_gcm.labtests.run import run_lab_test
-from taichi_gcm.labtests.scene import build_scene, closing_half_width, contacted_area
-from taichi_gcm.runformat import MEMBRANE_FILE, membrane_columns
-from taichi_gcm.runio import HistoryWriter
+from taichi_gcm.runner.run import run_lab_test
+from taichi_gcm.runner.scene import build_scene, closing_half_width, contacted_area
+from taichi_gcm.rundir.formats import MEMBRANE_FILE, membrane_columns
+from taichi_gcm.rundir.writer import HistoryWriter
 
 SIGMA3 = 10e6
 # a short isotropic stage (loose tolerance), then 0.5 % axial strain of the 20 mm tiny cylinder
@@ -144,7 +144,7 @@ def test_membrane_csv_has_one_held_over_target_column_per_ring(tiny, tmp_path):
 
 
 def test_wall_geometry_lists_stay_valid_and_checkpoint_exactly(tiny):
-    from taichi_gcm.labtests import checkpoint as C
+    from taichi_gcm.rundir import checkpoint as C
     sc = build_scene("triaxial", tiny.x, tiny.r, tiny.edges, tiny.geometry, parameter_set("GCM-A1"))
     sv = Solver(sc.model, sync_every=100)
     sv.state.set_servo(sc.membrane, SIGMA3 * sc.panel_area, 0.3)

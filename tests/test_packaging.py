@@ -99,7 +99,7 @@ def test_version_from_the_command_and_python_m(tmp_path, capsys):
 
 def test_data_is_found_by_package_name_not_by_source_path():
     from taichi_gcm.genesis.specimen import SPECIMEN_DIR
-    from taichi_gcm.studies.bounds import STUDY_FILE
+    from taichi_gcm.labtests.bounds import STUDY_FILE
 
     assert SPECIMEN_DIR.samefile(ROOT / "specimens")
     assert STUDY_FILE.is_file() and STUDY_FILE.parent.samefile(ROOT / "taichi_gcm" / "data")

@@ -13,11 +13,11 @@ import math
 
 import pytest
 
-from taichi_gcm.engine.materials import parameter_set
+from taichi_gcm.materials import parameter_set
 from taichi_gcm.labtests.measure import mohr_coulomb
 from taichi_gcm.labtests.loading import LoadSettings
-from taichi_gcm.labtests.run import run_lab_test
-from taichi_gcm.labtests.scene import SceneSettings, build_scene
+from taichi_gcm.runner.run import run_lab_test
+from taichi_gcm.runner.scene import SceneSettings, build_scene
 
 RATE = 1e-8
 CONFINEMENT = 20e6

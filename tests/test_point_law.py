@@ -6,8 +6,8 @@ import taichi as ti
 from taichi_gcm.engine import laws
 from taichi_gcm.engine import schema as K
 from taichi_gcm.engine.fields import vec2
-from taichi_gcm.engine.materials import parameter_set
-from taichi_gcm.scenes.pair import drive, make_pair
+from taichi_gcm.materials import parameter_set
+from taichi_gcm.verification.pair import drive, make_pair
 
 
 @ti.kernel

@@ -6,7 +6,7 @@ import re
 import select
 import sys
 
-from taichi_gcm import progress as P
+from taichi_gcm.runner import progress as P
 from taichi_gcm.cli import main
 
 ESCAPES = re.compile("[\r\x1b]")

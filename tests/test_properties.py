@@ -12,9 +12,9 @@ from hypothesis import strategies as st
 
 from taichi_gcm.engine import schema as K
 from taichi_gcm.errors import InputError
-from taichi_gcm.labtests.request import RunRequest, check_request
-from taichi_gcm.engine.materials import PARAMETER_SETS, parameter_set
-from taichi_gcm.scenes.pair import drive, make_pair
+from taichi_gcm.runner.request import RunRequest, check_request
+from taichi_gcm.materials import PARAMETER_SETS, parameter_set
+from taichi_gcm.verification.pair import drive, make_pair
 from taichi_gcm.genesis.specimen import (MODULUS_GPA, PARTICLE_SIZE_MM, POROSITY_RANGE, SPECIMEN_SIZE_MM, STRESS_MPA,
                                  load_specimen)
 

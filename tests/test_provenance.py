@@ -13,9 +13,9 @@ import taichi as ti
 
 import taichi_gcm
 from taichi_gcm.engine import backend
-from taichi_gcm import provenance
+from taichi_gcm.rundir import provenance
 from taichi_gcm.cli import main
-from taichi_gcm.engine.materials import parameter_set
+from taichi_gcm.materials import parameter_set
 
 ARGS = ["run", "uniaxial", "--assembly", "tiny", "--params", "GCM-B2", "--max-steps", "200", "--record-every",
         "50", "--no-render", "--no-progress"]
@@ -50,12 +50,12 @@ def test_result_json_records_versions_command_material_and_machine(tmp_path, ass
 
 def test_the_arch_that_ran_is_recorded_not_the_one_asked_for(tmp_path, assembly_cache, monkeypatch):
     """`--arch cuda` on a machine without a GPU: Taichi runs on the CPU, and says so."""
-    from taichi_gcm.labtests.request import RunRequest, run_request
+    from taichi_gcm.runner.request import RunRequest, run_request
     monkeypatch.setitem(backend._state, "arch", "cuda")              # asked for cuda; Taichi runs x64
     res = run_request(RunRequest(test="uniaxial", assembly="tiny", max_steps=100), tmp_path / "run")
     prov = res["provenance"]
     assert prov["arch_requested"] == "cuda" and prov["arch"] == "cpu" and res["settings"]["arch"] == "cpu"
-    assert prov["command"]["api"].startswith("taichi_gcm.labtests.request.run_request(RunRequest(test='uniaxial'")
+    assert prov["command"]["api"].startswith("taichi_gcm.runner.request.run_request(RunRequest(test='uniaxial'")
 
 
 def test_no_git_is_no_failure(monkeypatch):

@@ -488,7 +488,7 @@ def test_bad_arguments_raise_render_argument_error(runs, tmp_path):
 
 
 def test_cli_default_writes_all_views_and_plots(runs, tmp_path, capsys):
-    from taichi_gcm.render.cli import main
+    from taichi_gcm.cli.render import main
 
     assert main([str(runs["brazilian"]), "--out", str(tmp_path), "--size", "200x150"]) == 0
     names = sorted(p.name for p in tmp_path.iterdir())
@@ -499,7 +499,7 @@ def test_cli_default_writes_all_views_and_plots(runs, tmp_path, capsys):
 
 
 def test_cli_selected_outputs(runs, tmp_path):
-    from taichi_gcm.render.cli import main
+    from taichi_gcm.cli.render import main
 
     assert main([str(runs["fractured"]), "--views", "front,cut", "--size", "160x120", "--vtk",
                  "--animate", "--frames", "3", "--out", str(tmp_path)]) == 0
@@ -514,7 +514,7 @@ def test_cli_bad_input_raises_errors_for_exit_code_2(tmp_path, runs):
     import sys
 
     from taichi_gcm.render import RenderArgumentError, RunDirNotFoundError
-    from taichi_gcm.render.cli import main
+    from taichi_gcm.cli.render import main
 
     with pytest.raises(RunDirNotFoundError):
         main([str(tmp_path / "missing")])
@@ -560,6 +560,6 @@ def test_crack_map_until_the_peak_draws_only_the_cracks_formed_by_then(runs, tmp
 
 
 def test_cli_until_writes_peak_views(runs, tmp_path, capsys):
-    from taichi_gcm.render.cli import main
+    from taichi_gcm.cli.render import main
     assert main([str(runs["fractured"]), "--views", "iso,cut", "--until", "peak", "--out", str(tmp_path)]) == 0
     assert (tmp_path / "crack_iso_peak.png").is_file() and (tmp_path / "crack_cut_peak.png").is_file()

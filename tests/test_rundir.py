@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from taichi_gcm import rundir
+from taichi_gcm.rundir import lock as rundir
 from taichi_gcm.cli import main
 
 RUN = ["run", "uniaxial", "--assembly", "tiny", "--record-every", "50", "--no-render", "--no-progress"]
@@ -29,7 +29,7 @@ def result(out):
 
 def hold_lock(run_dir):
     """A process that holds ``run_dir``'s lock until killed; returns it once it holds it."""
-    proc = subprocess.Popen([sys.executable, "-c", "import sys, time\nfrom taichi_gcm.rundir import locked\n"
+    proc = subprocess.Popen([sys.executable, "-c", "import sys, time\nfrom taichi_gcm.rundir.lock import locked\n"
                              "with locked(sys.argv[1], note='test holder'):\n"
                              "    print('held', flush=True)\n    time.sleep(120)\n", str(run_dir)],
                             stdout=subprocess.PIPE, text=True)
@@ -75,7 +75,7 @@ def test_an_unfinished_run_is_refused_and_resume_is_suggested(tmp_path, capsys):
 
 def test_a_second_run_on_the_same_out_is_refused_with_the_first_ones_pid(tmp_path, assembly_cache, capsys):
     out = tmp_path / "run"
-    first = subprocess.Popen([sys.executable, "-m", "taichi_gcm.cli", *RUN, "--max-steps", "1500",
+    first = subprocess.Popen([sys.executable, "-m", "taichi_gcm", *RUN, "--max-steps", "1500",
                               "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         deadline = time.time() + 120

@@ -24,8 +24,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from taichi_gcm.labtests import checkpoint as C
-from taichi_gcm.labtests import scene
+from taichi_gcm.rundir import checkpoint as C
+from taichi_gcm.runner import scene
 from taichi_gcm.cli import main
 
 # the runs of before: the paper's literal cracked contact (issue 16 made "surface" the default)

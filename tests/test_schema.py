@@ -10,10 +10,10 @@ import pytest
 from taichi_gcm.engine import backend, schema as S
 from taichi_gcm.engine.builder import ModelBuilder
 from taichi_gcm.errors import InputError
-from taichi_gcm.engine.materials import parameter_set
+from taichi_gcm.materials import parameter_set
 from taichi_gcm.engine.memory import declared_layout, memory_layout
 from taichi_gcm.engine.model import is_field, vector_width
-from taichi_gcm.scenes.cube import lattice_cube
+from taichi_gcm.verification.cube import lattice_cube
 from taichi_gcm.engine.solver import Solver
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -11,9 +11,9 @@ import taichi as ti
 from taichi_gcm.engine import laws, schema as K
 from taichi_gcm.engine.builder import slit_points
 from taichi_gcm.engine.fields import vec2
-from taichi_gcm.engine.materials import parameter_set
+from taichi_gcm.materials import parameter_set
 from taichi_gcm.engine.softening import softening_point_law
-from taichi_gcm.scenes.pair import make_pair
+from taichi_gcm.verification.pair import make_pair
 
 nd1 = ti.types.ndarray(dtype=ti.f64, ndim=1)
 nd2 = ti.types.ndarray(dtype=ti.f64, ndim=2)

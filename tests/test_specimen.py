@@ -8,7 +8,7 @@ import pytest
 
 from taichi_gcm.genesis.assembly import FORMAT, Assembly, vessel_of, vessel_volume
 from taichi_gcm.errors import InputError
-from taichi_gcm.engine.materials import PARAMETER_SETS
+from taichi_gcm.materials import PARAMETER_SETS
 from taichi_gcm.genesis.specimen import (NAMED_SPECIMENS, PARAMETER_FILE, SPECIMEN_DIR, SpecimenSpec,
                                  load_parameter_sets, load_specimen, resolve_assembly_spec)
 
@@ -283,7 +283,7 @@ def test_atomic_write_gives_files_the_usual_mode(tmp_path):
     import os
     import stat
 
-    from taichi_gcm.runio import atomic_write
+    from taichi_gcm.rundir.writer import atomic_write
     atomic_write(tmp_path / "result.json", b"{}")
     mask = os.umask(0)
     os.umask(mask)

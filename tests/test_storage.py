@@ -4,12 +4,12 @@ rebuilds and a checkpoint restore; the automatic choice follows the scene's size
 import numpy as np
 import pytest
 
-from taichi_gcm.labtests import checkpoint as C
+from taichi_gcm.rundir import checkpoint as C
 from taichi_gcm.engine import schema as K
 from taichi_gcm.errors import InputError
-from taichi_gcm.engine.materials import parameter_set
+from taichi_gcm.materials import parameter_set
 from taichi_gcm.engine.model import is_field
-from taichi_gcm.labtests.scene import SceneSettings, build_scene
+from taichi_gcm.runner.scene import SceneSettings, build_scene
 from taichi_gcm.engine.solver import FIELDS_FROM, Solver
 
 RATE = 4e-7          # m per step: the tiny cylinder cracks within a few hundred steps

@@ -115,7 +115,7 @@ def test_tiny_study_runs_end_to_end(tmp_path, assembly_cache):
 
 
 def test_result_reports_the_study_bound_for_its_settings(tmp_path):
-    from taichi_gcm.studies.bounds import study_error_bound
+    from taichi_gcm.labtests.bounds import study_error_bound
     study = dict(rows=[dict(knob="reference", supported=True, setting=dict(rate=0.5, layout="gcm5", alpha=0.7,
                                                                        assembly="small", precision="f64"),
                             error_vs_reference={"E_GPa": 0.0, "qu_MPa": 0.0}),
@@ -184,7 +184,7 @@ def test_study_knob_options_set_the_plan():
 
 
 def test_a_coarse_run_takes_the_bound_of_the_coarse_study():
-    from taichi_gcm.studies.bounds import COARSE_STUDY_FILE, study_error_bound
+    from taichi_gcm.labtests.bounds import COARSE_STUDY_FILE, study_error_bound
     if not COARSE_STUDY_FILE.is_file():
         pytest.skip("no committed coarse study")
     hit = study_error_bound("uniaxial", "gcm5", 0.7, 1e-8, "coarse")

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from taichi_gcm.engine.builder import ModelBuilder
-from taichi_gcm.engine.materials import parameter_set
+from taichi_gcm.materials import parameter_set
 from taichi_gcm.engine.solver import Solver
 
 A1 = parameter_set("GCM-A1")
@@ -58,7 +58,7 @@ def test_servo_wall_holds_its_target_for_soft_and_stiff_contacts(modulus):
 def test_wall_lists_are_rebuilt_only_when_something_moved_half_a_skin(contacts):
     """A platen loading a bonded cube, with and without the unbonded-contact search: the
     candidate lists are rebuilt once per half skin of platen travel, not at every check."""
-    from taichi_gcm.scenes.cube import lattice_cube
+    from taichi_gcm.verification.cube import lattice_cube
     x, r, edges = lattice_cube(3, seed=1)
     b = ModelBuilder()
     b.add_particles(x, r)

@@ -11,10 +11,10 @@ import time
 from pathlib import Path
 
 from taichi_gcm.engine import backend
-from taichi_gcm.labtests.checkpoint import Checkpointer, read
-from taichi_gcm.labtests.request import RunRequest, load_assembly, run_request
-from taichi_gcm.engine.materials import parameter_set
-from taichi_gcm.labtests.scene import build_scene
+from taichi_gcm.rundir.checkpoint import Checkpointer, read
+from taichi_gcm.runner.request import RunRequest, load_assembly, run_request
+from taichi_gcm.materials import parameter_set
+from taichi_gcm.runner.scene import build_scene
 from taichi_gcm.engine.solver import Solver
 
 

@@ -19,8 +19,8 @@ from pathlib import Path
 
 from taichi_gcm.analysis.envelope import run_dirs
 from taichi_gcm.labtests import UNIAXIAL
-from taichi_gcm.labtests.request import RunRequest
-from taichi_gcm.runio import write_json
+from taichi_gcm.runner.request import RunRequest
+from taichi_gcm.rundir.writer import write_json
 from taichi_gcm.studies.campaign import COLUMNS, PAPER_TABLE2, ROCK, CampaignSettings, summarise
 
 FIELDS = (*COLUMNS, "sigma_ci_over_qu")

@@ -19,8 +19,8 @@ import json
 from pathlib import Path
 
 from taichi_gcm.studies.campaign import CampaignSettings, format_markdown, summarise
-from taichi_gcm.labtests.request import RunRequest
-from taichi_gcm.runio import write_json
+from taichi_gcm.runner.request import RunRequest
+from taichi_gcm.rundir.writer import write_json
 
 
 def run_dirs(paths: list[str]) -> list[str]:

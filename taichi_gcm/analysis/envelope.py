@@ -95,7 +95,7 @@ def _check_same(rows) -> dict:
 
 def envelope(rows: list[dict]) -> dict:
     """The envelope of ``rows`` (result.json dicts, ``read_results``): peaks, fits, and sigma_t."""
-    from taichi_gcm.studies.campaign import peak_reached
+    from taichi_gcm.labtests import peak_reached
     if not rows:
         raise InputError("no runs given")
     shared = _check_same(rows)

@@ -1,7 +1,7 @@
 """Reading a run directory for the crack analytics, with NumPy only.
 
 The engine must not import the renderer (``render/run_io.py`` validates the same files for
-pictures), so this is a small loader of its own. Formats: ``taichi_gcm.runformat``
+pictures), so this is a small loader of its own. Formats: ``taichi_gcm.rundir.formats``
 and ``docs/render.md``.
 """
 from __future__ import annotations
@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from taichi_gcm.runformat import CRACK_MODES as MODES   # crack mode names; cracks["mode"] holds their index
+from taichi_gcm.rundir.formats import CRACK_MODES as MODES   # crack mode names; cracks["mode"] holds their index
 
 
 def _csv_header(text: str, path: Path) -> list[str]:

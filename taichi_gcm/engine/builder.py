@@ -19,7 +19,7 @@ from taichi_gcm.errors import InputError
 from taichi_gcm.engine.features import Features
 from taichi_gcm.engine.laws import CRACKED_CONTACTS, bond_law_for
 from taichi_gcm.engine.layouts import parse_layout
-from taichi_gcm.engine.materials import Material
+from taichi_gcm.materials import Material
 from taichi_gcm.engine.model import DYNAMIC, QUASI_STATIC, Model, allocate
 
 

@@ -17,7 +17,7 @@ from taichi_gcm.engine import schema as K
 from taichi_gcm.genesis.assembly import lattice_cube
 from taichi_gcm.engine.builder import ModelBuilder
 from taichi_gcm.engine.features import Features
-from taichi_gcm.engine.materials import parameter_set
+from taichi_gcm.materials import parameter_set
 from taichi_gcm.engine.model import QUASI_STATIC
 
 A1 = parameter_set("GCM-A1")

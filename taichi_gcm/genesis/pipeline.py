@@ -29,7 +29,6 @@ import logging
 import math
 import os
 import time
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -38,7 +37,7 @@ from scipy.spatial import cKDTree
 from taichi_gcm.genesis.assembly import Assembly, delaunay_edges, vessel_of, vessel_volume, wall_gaps
 from taichi_gcm.errors import GcmError, InputError
 from taichi_gcm.genesis.packing import Packing, grow_floaters, insert_half_radius
-from taichi_gcm.genesis.specimen import SpecimenSpec, resolve_assembly_spec
+from taichi_gcm.genesis.specimen import SpecimenSpec
 
 GENESIS_VERSION = "taichi-gcm-genesis-1"
 
@@ -301,35 +300,3 @@ def format_stats(stats: dict, meta: dict | None = None) -> str:
             text = "-" if value is None else str(value)
         lines.append(f"{key:<{width}}  {text}")
     return "\n".join(lines)
-
-
-def run_genesis_cli(assembly: str, seed: int | None = None, no_cache: bool = False,
-                    out: str | None = None) -> int:
-    """``taichi-gcm genesis``: make (or load) an assembly and print its statistics.
-
-    ``assembly`` is a specimen name, a specimen .toml file, or an assembly .npz file
-    (taichi-gcm or YADE peer). ``seed`` overrides the file's seed. InputError propagates
-    (the CLI maps it to exit code 2). Returns 0.
-    """
-    if out:                                          # before genesis, which may take minutes
-        from taichi_gcm.outpaths import out_problem
-        why = out_problem(out, "file") or (None if str(out).endswith(".npz") else
-                                           "must name a .npz file (an assembly is read back by its suffix)")
-        if why is not None:
-            raise InputError(f"--out {out}: {why}")
-    if str(assembly).endswith(".npz"):
-        if seed is not None:
-            raise InputError(f"--seed does not apply to an existing assembly file ({assembly})")
-        result = Assembly.load(assembly)
-        print(f"assembly file {assembly}")
-    else:
-        spec = resolve_assembly_spec(assembly)
-        if seed is not None:
-            if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**32:
-                raise InputError(f"--seed must be an integer in [0, 2^32), got {seed!r}")
-            spec = replace(spec, seed=seed)
-        result = make_assembly(spec, use_cache=not no_cache, log=print)
-    print(format_stats(genesis_stats(result), result.meta))
-    if out:
-        print(f"wrote {result.save(out)}")
-    return 0

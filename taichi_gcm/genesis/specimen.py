@@ -38,7 +38,7 @@ if sys.version_info >= (3, 11):
     import tomllib
 else:                                   # Python 3.10: the same parser from PyPI
     import tomli as tomllib
-from taichi_gcm.engine.materials import Material
+from taichi_gcm.materials import Material
 
 SPECIMEN_DIR = package_dir("taichi_gcm.specimens")   # specimens/ in the repository
 

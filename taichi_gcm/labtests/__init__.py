@@ -29,4 +29,14 @@ def lab_test(name) -> LabTest:
         raise InputError(f"unknown test {name!r}; use one of {', '.join(LAB_TESTS)}") from None
 
 
-__all__ = ["BRAZILIAN", "LAB_TESTS", "LabTest", "TRIAXIAL", "UNIAXIAL", "lab_test"]
+def peak_reached(res: dict) -> bool:
+    """Whether a run's largest stress is a peak: it stopped post-peak, or a strain cap
+    stopped it well after its maximum (a run still hardening at the cap has no peak)."""
+    if res.get("status", "post-peak") == "post-peak":
+        return True
+    cap = res.get("load_settings", {}).get("max_strain")
+    return (res.get("status") == "strain cap" and cap is not None
+            and res.get("strain_at_peak", cap) < 0.95 * cap)
+
+
+__all__ = ["BRAZILIAN", "LAB_TESTS", "LabTest", "TRIAXIAL", "UNIAXIAL", "lab_test", "peak_reached"]

@@ -30,13 +30,13 @@ from pathlib import Path
 
 import numpy as np
 
-from taichi_gcm.engine.materials import FILE_UNITS, Material
+from taichi_gcm.materials import FILE_UNITS, Material
 from taichi_gcm.engine.schema import DEFAULT_CRACKED_CONTACT
 from taichi_gcm.errors import InputError
 from taichi_gcm.labtests import BRAZILIAN, UNIAXIAL, lab_test
-from taichi_gcm.provenance import call_repr, command
-from taichi_gcm.rundir import check_campaign_dir, locked
-from taichi_gcm.runio import atomic_write, write_json
+from taichi_gcm.rundir.provenance import call_repr, command
+from taichi_gcm.rundir.lock import check_campaign_dir, locked
+from taichi_gcm.rundir.writer import atomic_write, write_json
 from taichi_gcm.studies.calibrate_space import (DEFAULT_FREE, GRANITE, check_targets, fit_error, make_space,
                                                 residuals)
 
@@ -127,7 +127,7 @@ def check_calibration(s: CalibrationSettings, workers: int = 1, scheduler: str |
     base set (and of --verify) as the campaign checks them. Returns the Space; InputError
     otherwise."""
     from taichi_gcm.engine.backend import check_threads
-    from taichi_gcm.labtests.request import check_request, resolve_material
+    from taichi_gcm.runner.request import check_request, resolve_material
     from taichi_gcm.studies.campaign import CampaignSettings, check_campaign
     targets = check_targets(s.targets)
     space = make_space(resolve_material(s.base), s.free, {n: (lo, hi) for n, lo, hi in s.bounds})
@@ -189,7 +189,7 @@ class RunEvaluator:
         """Genesis once, here (as the campaign); Taichi in this process when it runs them."""
         if self._ready:
             return
-        from taichi_gcm.labtests.request import load_assembly
+        from taichi_gcm.runner.request import load_assembly
         for name in (self.runs["assembly"], self.runs["disc"]):
             load_assembly(name)
         if self.workers == 1 and not self.scheduler:

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from taichi_gcm.engine.materials import Material
+from taichi_gcm.materials import Material
 from taichi_gcm.errors import InputError
 
 MISSING_RESIDUAL = 10.0     # a target the runs could not measure: ten tolerances off

@@ -18,12 +18,12 @@ from pathlib import Path
 
 from taichi_gcm.engine.schema import DEFAULT_CRACKED_CONTACT
 from taichi_gcm.errors import GcmError, InputError
-from taichi_gcm.labtests import BRAZILIAN, TRIAXIAL, UNIAXIAL, lab_test
-from taichi_gcm.labtests.request import RunRequest, default_assembly, load_assembly, resolve_material
+from taichi_gcm.labtests import BRAZILIAN, TRIAXIAL, UNIAXIAL, lab_test, peak_reached
+from taichi_gcm.runner.request import RunRequest, default_assembly, load_assembly, resolve_material
 from taichi_gcm.labtests.measure import mohr_coulomb, secant_friction_angles
-from taichi_gcm.provenance import call_repr, command
-from taichi_gcm.rundir import check_campaign_dir, locked, stale_results
-from taichi_gcm.runio import atomic_write, write_json
+from taichi_gcm.rundir.provenance import call_repr, command
+from taichi_gcm.rundir.lock import check_campaign_dir, locked, stale_results
+from taichi_gcm.rundir.writer import atomic_write, write_json
 
 # the paper's Table 2 and the rock (SPEC §6)
 PAPER_TABLE2 = {
@@ -79,7 +79,7 @@ def check_campaign(settings: CampaignSettings, workers: int = 1, scheduler: str 
     cores, as --threads), each run's request (labtests.request.check_request) and, with
     ``scheduler``, that a scheduler answers there. Returns the plan; InputError otherwise."""
     from taichi_gcm.engine.backend import check_threads
-    from taichi_gcm.labtests.request import check_request
+    from taichi_gcm.runner.request import check_request
     if not settings.sets:
         raise InputError("--sets names no parameter set; give e.g. --sets GCM-A1,GCM-B1")
     twice = sorted({s for s in settings.sets if settings.sets.count(s) > 1})
@@ -142,9 +142,9 @@ def run_unit(reqs, out_dirs, command=None) -> list[dict]:
     (``labtests.batch.run_requests``: each scene's numbers are its run alone's); the first
     failure is raised once every scene of the batch has ended."""
     if len(reqs) == 1:
-        from taichi_gcm.labtests.request import run_request
+        from taichi_gcm.runner.request import run_request
         return [run_request(reqs[0], out_dirs[0], overwrite=True, command=command)]
-    from taichi_gcm.labtests.batch import run_requests
+    from taichi_gcm.runner.batch import run_requests
     results = run_requests(list(reqs), list(out_dirs), overwrite=True, command=command)
     for res in results:
         if isinstance(res, BaseException):
@@ -307,16 +307,6 @@ def _execute_all(runs, dirs, workers, scheduler, threads, log, cmd=None, batch: 
         for i, one in zip(u, res):
             results[i] = one
     return results
-
-
-def peak_reached(res: dict) -> bool:
-    """Whether a run's largest stress is a peak: it stopped post-peak, or a strain cap
-    stopped it well after its maximum (a run still hardening at the cap has no peak)."""
-    if res.get("status", "post-peak") == "post-peak":
-        return True
-    cap = res.get("load_settings", {}).get("max_strain")
-    return (res.get("status") == "strain cap" and cap is not None
-            and res.get("strain_at_peak", cap) < 0.95 * cap)
 
 
 def summarise(settings, runs, results) -> dict:

@@ -20,8 +20,8 @@ from pathlib import Path
 from taichi_gcm.studies.campaign import PAPER_TABLE2, run_or_reuse
 from taichi_gcm.labtests import BRAZILIAN, UNIAXIAL
 from taichi_gcm.labtests.loading import ADAPTIVE, FIXED
-from taichi_gcm.labtests.request import RunRequest
-from taichi_gcm.rundir import check_campaign_dir, locked
+from taichi_gcm.runner.request import RunRequest
+from taichi_gcm.rundir.lock import check_campaign_dir, locked
 from taichi_gcm.studies.study_report import analyse, paper_values, write_study
 
 
@@ -70,7 +70,7 @@ def check_study(s: StudySettings) -> None:
     """Every run of the study checked (labtests.request.check_request) before its directory is made
     or genesis runs (the runs ``_measure`` makes); at least one rate and one layout."""
     from taichi_gcm.errors import InputError
-    from taichi_gcm.labtests.request import check_request
+    from taichi_gcm.runner.request import check_request
     if not s.rates:
         raise InputError("--rates names no rate multiple; give e.g. --rates 4,2,1")
     if not s.layouts:

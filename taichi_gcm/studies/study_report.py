@@ -22,7 +22,7 @@ import math
 from pathlib import Path
 
 from taichi_gcm.labtests.loading import FIXED
-from taichi_gcm.runio import atomic_write, write_json
+from taichi_gcm.rundir.writer import atomic_write, write_json
 
 METRICS = ("E_GPa", "nu", "qu_MPa", "sigma_t_MPa")
 NAMES = dict(E_GPa="E", nu="nu", qu_MPa="q_u", sigma_t_MPa="sigma_t")

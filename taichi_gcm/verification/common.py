@@ -10,9 +10,9 @@ from taichi_gcm.engine.builder import ModelBuilder
 from taichi_gcm.errors import GcmError
 from taichi_gcm.labtests import UNIAXIAL
 from taichi_gcm.engine.layouts import parse_layout
-from taichi_gcm.engine.materials import Material, parameter_set
+from taichi_gcm.materials import Material, parameter_set
 from taichi_gcm.engine.model import DYNAMIC, QUASI_STATIC
-from taichi_gcm.scenes.pair import make_pair
+from taichi_gcm.verification.pair import make_pair
 from taichi_gcm.engine.solver import Solver
 
 A1 = parameter_set("GCM-A1")
@@ -79,7 +79,7 @@ def _caught(exc_type, fn, needle):
 
 
 def _pair(material, mode, layout="gcm5", ra=R, rb=R, d0=2 * R, alpha=0.7, dt=None, **fin):
-    """The pair scene (scenes.pair.make_pair) with B free and applied forces on."""
+    """The pair scene (verification.pair.make_pair) with B free and applied forces on."""
     return make_pair(material, layout, ra, rb, d0, free_b=True, mode=mode, seed=1, sync_every=100, alpha=alpha,
                      dt=dt, external_forces=True, **fin)
 

@@ -8,7 +8,7 @@ from taichi_gcm.engine import schema as K
 from taichi_gcm.engine.builder import ModelBuilder
 from taichi_gcm.errors import BlowUpError
 from taichi_gcm.engine.model import DYNAMIC, QUASI_STATIC
-from taichi_gcm.scenes.cube import lattice_cube
+from taichi_gcm.verification.cube import lattice_cube
 from taichi_gcm.engine.solver import Solver
 from taichi_gcm.verification.common import A1, ELASTIC, R, pair_stiffness, pair_critical_dt, _row, _caught, _pair
 

@@ -9,7 +9,7 @@ import numpy as np
 
 from taichi_gcm.engine.builder import ModelBuilder
 from taichi_gcm.engine.model import QUASI_STATIC
-from taichi_gcm.scenes.cube import lattice_cube
+from taichi_gcm.verification.cube import lattice_cube
 from taichi_gcm.engine.solver import Solver
 from taichi_gcm.verification.common import A1, ELASTIC, R, QS_RATE, _row, _settle
 
@@ -51,10 +51,10 @@ def case_confinement(mode, size="small"):
 def _lab_triaxial_200():
     """The lab triaxial scene on the tiny specimen at 200 MPa: membrane confinement held
     within 2% over the loading stage (before the peak)."""
-    from taichi_gcm.labtests.request import load_assembly
+    from taichi_gcm.runner.request import load_assembly
     from taichi_gcm.labtests.loading import LoadSettings
-    from taichi_gcm.labtests.run import run_lab_test
-    from taichi_gcm.labtests.scene import build_scene
+    from taichi_gcm.runner.run import run_lab_test
+    from taichi_gcm.runner.scene import build_scene
     import tempfile
     asm = load_assembly("tiny")
     sc = build_scene("triaxial", asm.x, asm.r, asm.edges, asm.geometry, A1)
@@ -114,10 +114,10 @@ def _lab_fast_uniaxial():
     any step with an error naming the rate (its results depend on the rate: E +11%, peak +15%
     against 4x when forced), and, forced, it runs to the peak without a blow-up."""
     from taichi_gcm.errors import InputError
-    from taichi_gcm.labtests.request import load_assembly
+    from taichi_gcm.runner.request import load_assembly
     from taichi_gcm.labtests.loading import LoadSettings
-    from taichi_gcm.labtests.run import run_lab_test
-    from taichi_gcm.labtests.scene import build_scene
+    from taichi_gcm.runner.run import run_lab_test
+    from taichi_gcm.runner.scene import build_scene
     asm = load_assembly("tiny")
     try:
         LoadSettings(rate=100 * QS_RATE).validate("uniaxial", asm.geometry)

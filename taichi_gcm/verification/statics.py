@@ -8,7 +8,7 @@ from taichi_gcm.engine.builder import ModelBuilder
 from taichi_gcm.errors import BlowUpError, InputError
 from taichi_gcm.engine.model import DYNAMIC, QUASI_STATIC
 from taichi_gcm.genesis.assembly import delaunay_edges
-from taichi_gcm.scenes.cube import lattice_cube
+from taichi_gcm.verification.cube import lattice_cube
 from taichi_gcm.engine.solver import Solver
 from taichi_gcm.verification.common import ELASTIC, R, _row, _caught, _pair, _settle, _pair_dead_load, _dead_load, _equilibrium_rows
 

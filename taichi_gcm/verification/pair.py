@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from taichi_gcm.engine.builder import ModelBuilder
-from taichi_gcm.engine.materials import Material
+from taichi_gcm.materials import Material
 from taichi_gcm.engine.model import QUASI_STATIC
 from taichi_gcm.engine.solver import Solver
 

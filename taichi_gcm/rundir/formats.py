@@ -1,6 +1,6 @@
 """The run directory's file formats, declared once (no NumPy, no Taichi: the renderer reads it).
 
-Written by ``taichi_gcm.runio`` (and the cube scene), read by ``taichi_gcm.render.run_io`` and
+Written by ``taichi_gcm.rundir.writer`` (and the cube scene), read by ``taichi_gcm.render.run_io`` and
 ``taichi_gcm.analysis.runfiles``; the files are described in docs/render.md ("Outputs").
 
 history.csv, one row per record, compression positive:

@@ -10,7 +10,7 @@ import numpy as np
 
 from taichi_gcm.genesis.assembly import lattice_cube  # noqa: F401  (the cube's lattice, re-exported)
 from taichi_gcm.engine.builder import ModelBuilder
-from taichi_gcm.engine.materials import Material
+from taichi_gcm.materials import Material
 from taichi_gcm.engine.model import QUASI_STATIC
 
 
@@ -32,7 +32,7 @@ def check_cube(n_side, layout: str = "gcm5", out_dir=None) -> None:
     n = n_side ** 3
     check_scene_memory(f"--n-side {n_side}", n, BONDS_PER_PARTICLE_BOUND * n, points, bonds_estimated=True)
     if out_dir is not None:
-        from taichi_gcm.outpaths import out_problem
+        from taichi_gcm.rundir.paths import out_problem
         why = out_problem(out_dir, "dir")
         if why is not None:
             raise InputError(f"--out {out_dir}: {why}")
@@ -65,7 +65,7 @@ def run_cube_compression(material: Material, n_side: int = 6, steps: int = 2000,
     from pathlib import Path
 
     from taichi_gcm.engine.solver import Solver
-    from taichi_gcm.runio import HistoryWriter, write_json
+    from taichi_gcm.rundir.writer import HistoryWriter, write_json
     model, bottom, top, height = compression_cube(material, n_side=n_side, rate=rate, layout=layout)
     sv = Solver(model, sync_every=record_every)
     area = (n_side * 2 * model.host["r"][0]) ** 2

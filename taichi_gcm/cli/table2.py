@@ -44,7 +44,7 @@ def run(args, out_dir) -> int:
                                 layout=args.layout, cracked_contact=args.cracked_contact, rate=args.rate,
                                 brazilian_rate=args.brazilian_rate)
     from taichi_gcm.studies.campaign import check_campaign
-    from taichi_gcm.labtests.request import check_out_dir
+    from taichi_gcm.runner.request import check_out_dir
     check_campaign(settings, args.workers, args.scheduler)  # every run's inputs, before the first starts
     check_out_dir(out_dir(args.out))
     table = run_campaign(settings, args.out, workers=args.workers, scheduler=args.scheduler, overwrite=args.overwrite,

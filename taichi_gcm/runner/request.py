@@ -12,14 +12,15 @@ from taichi_gcm.errors import InputError
 from taichi_gcm.labtests import lab_test
 from taichi_gcm.engine.layouts import MAX_POINTS_PER_BOND
 from taichi_gcm.engine.schema import CONTACT_ORDERS, CRACKED_CONTACTS, DEFAULT_CONTACT_ORDER, DEFAULT_CRACKED_CONTACT
-from taichi_gcm.engine.materials import SET_ASSEMBLY, Material, parameter_set
+from taichi_gcm.materials import SET_ASSEMBLY, Material, parameter_set
 from taichi_gcm.labtests.loading import MEMBRANES, RATE_CONTROLS, LoadSettings
-from taichi_gcm.labtests.run import run_lab_test
-from taichi_gcm.studies.bounds import study_error_bound
-from taichi_gcm.provenance import call_repr, collect, resumed
-from taichi_gcm.provenance import command as provenance_command
-from taichi_gcm.rundir import check_fresh, claim_fresh, locked
-from taichi_gcm.labtests.scene import SceneSettings, build_scene
+from taichi_gcm.runner.driver import Driver
+from taichi_gcm.runner.run import run_lab_test
+from taichi_gcm.labtests.bounds import study_error_bound
+from taichi_gcm.rundir.provenance import call_repr, collect, resumed
+from taichi_gcm.rundir.provenance import command as provenance_command
+from taichi_gcm.rundir.lock import check_fresh, claim_fresh, locked
+from taichi_gcm.runner.scene import SceneSettings, build_scene
 
 
 @dataclass(frozen=True)
@@ -120,7 +121,7 @@ def check_request(req: RunRequest, checkpoint_every: int | None = None) -> Check
     cross-checks (test against specimen shape, confinement against the bonds'
     strength, platen rate against the specimen size). Raises InputError."""
     from taichi_gcm.engine.layouts import parse_layout
-    from taichi_gcm.labtests.scene import TESTS
+    from taichi_gcm.runner.scene import TESTS
     if req.test not in TESTS:
         raise InputError(f"unknown test {req.test!r}; use one of {', '.join(TESTS)}")
     if not isinstance(req.params, str) or not req.params:
@@ -221,7 +222,7 @@ def assembly_geometry(name) -> dict | None:
 def check_out_dir(out_dir) -> Path:
     """A run directory that can be written (existing directory or creatable path; see
     ``outpaths.out_problem``): InputError naming ``--out`` otherwise."""
-    from taichi_gcm.outpaths import out_problem
+    from taichi_gcm.rundir.paths import out_problem
     out = Path(out_dir)
     why = out_problem(out, "dir")
     if why is not None:
@@ -256,11 +257,11 @@ def run_request(req: RunRequest, out_dir, progress: bool = False, checkpoint_eve
     if checked is None:
         checked = check_run(req, out_dir, checkpoint_every, snapshot_every, overwrite)
     assembly, scene_settings, scene, label = request_scene(req, checked)
-    prov = collect(command or provenance_command(call_repr("taichi_gcm.labtests.request.run_request", req)),
+    prov = collect(command or provenance_command(call_repr("taichi_gcm.runner.request.run_request", req)),
                    checked.material)
     checkpointer = None
     if checkpoint_every:
-        from taichi_gcm.labtests.checkpoint import CKPT_DIR, Checkpointer
+        from taichi_gcm.rundir.checkpoint import CKPT_DIR, Checkpointer
         recipe = dict(test=req.test, request=asdict(req), material=asdict(checked.material),
                       scene=asdict(scene_settings), load=asdict(checked.load), label=label,
                       geometry=assembly.geometry, snapshot_every=snapshot_every or 0, provenance=prov)
@@ -294,7 +295,7 @@ def study_bound(scene, load: LoadSettings, assembly_name: str | None) -> dict:
 
 def check_resume_dir(run_dir) -> Path:
     """A run directory that can be resumed: it exists, has not finished, has checkpoints."""
-    from taichi_gcm.labtests.checkpoint import CKPT_DIR, checkpoint_files
+    from taichi_gcm.rundir.checkpoint import CKPT_DIR, checkpoint_files
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
         raise InputError(f"{run_dir}: no such run directory")
@@ -310,9 +311,9 @@ def recorded_threads(run_dir) -> int | None:
     """The CPU threads the run in ``run_dir`` last ran with (its newest checkpoint's
     provenance: the last resume's, else the first segment's); None where not recorded
     (a GPU run, or a checkpoint written before provenance)."""
-    from taichi_gcm.labtests.checkpoint import CKPT_DIR, CheckpointError, load_latest
+    from taichi_gcm.rundir.checkpoint import CKPT_DIR, CheckpointError, load_latest
     try:
-        prov = load_latest(Path(run_dir) / CKPT_DIR)[0].meta["recipe"].get("provenance") or {}
+        prov = load_latest(Path(run_dir) / CKPT_DIR, Driver.required_scalars())[0].meta["recipe"].get("provenance") or {}
     except (CheckpointError, KeyError, TypeError):
         return None                                     # resume_run says what is wrong with it
     segment = (prov.get("resumes") or [prov])[-1]
@@ -342,11 +343,11 @@ def _resume_run(run_dir, progress: bool = False, say=None, stop: dict | None = N
     stop = {k: v for k, v in (stop or {}).items() if v is not None}
     if set(stop) - set(STOP_RULES):
         raise InputError(f"a resume may change only {', '.join(STOP_RULES)}, not {', '.join(set(stop) - set(STOP_RULES))}")
-    from taichi_gcm.labtests.checkpoint import CKPT_DIR, CheckpointError, Checkpointer, check_model, clear, load_latest
+    from taichi_gcm.rundir.checkpoint import CKPT_DIR, CheckpointError, Checkpointer, check_model, clear, load_latest
     run_dir = check_resume_dir(run_dir)
     # read and check everything before the run directory is touched or a note printed:
     # a refused resume leaves history.csv, INTERRUPTED.txt and the checkpoints as they were
-    ckpt, skipped = load_latest(run_dir / CKPT_DIR)      # each candidate validated completely
+    ckpt, skipped = load_latest(run_dir / CKPT_DIR, Driver.required_scalars())     # each candidate validated completely
     try:
         r = ckpt.meta["recipe"]
         material = Material(**r["material"])
@@ -387,7 +388,7 @@ def _resume_run(run_dir, progress: bool = False, say=None, stop: dict | None = N
         fh.write(f"resumed from {ckpt.path.name} (step {ckpt.step})"
                  + "".join(f"; skipped {why}" for why in skipped)
                  + "".join(f"; stop rule {k} {old} -> {new}" for k, (old, new) in changed.items()) + "\n")
-    r["provenance"] = resumed(r.get("provenance"), provenance_command(call_repr("taichi_gcm.labtests.request.resume_run",
+    r["provenance"] = resumed(r.get("provenance"), provenance_command(call_repr("taichi_gcm.runner.request.resume_run",
                                                                                 str(run_dir))), ckpt.step)
     return run_lab_test(scene, load, run_dir, label=r["label"], progress=progress, checkpointer=checkpointer,
                         resume=ckpt, snapshot_every=int(r.get("snapshot_every", 0)), provenance=r["provenance"],

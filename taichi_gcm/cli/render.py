@@ -22,10 +22,10 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .errors import RenderArgumentError
-from .run_io import (list_snapshots, load_cracks, load_history, load_particles, load_result, load_snapshot,
+from taichi_gcm.render.errors import RenderArgumentError
+from taichi_gcm.render.run_io import (list_snapshots, load_cracks, load_history, load_particles, load_result, load_snapshot,
                      require_run_dir)
-from .scene import VIEWS
+from taichi_gcm.render.views import VIEWS
 
 SIZE_PX = (16, 8192)          # each side of an image, px
 MAX_FRAMES = 1000             # animation frames (every frame is held in memory)
@@ -67,8 +67,8 @@ def parse_until(text: str | None):
 
 
 def check_out_dir(out_dir) -> Path:
-    """``out_dir`` as a Path if a directory can be written there (taichi_gcm.outpaths)."""
-    from taichi_gcm.outpaths import out_problem
+    """``out_dir`` as a Path if a directory can be written there (taichi_gcm.rundir.paths)."""
+    from taichi_gcm.rundir.paths import out_problem
     why = out_problem(out_dir, "dir")
     if why is not None:
         raise RenderArgumentError(f"--out {str(out_dir)!r}: {why}" if not str(out_dir).strip()
@@ -143,10 +143,10 @@ def main(argv: list[str]) -> int:
         load_cracks(run_dir), load_history(run_dir), load_particles(run_dir)
     out_dir = check_out_dir(args.out if args.out is not None else run_dir)
 
-    from .animate import animate_cracks, mp4_available
-    from .crack_map import render_crack_views
-    from .plots import plot_run
-    from .vtk_out import write_vtk
+    from taichi_gcm.render.animate import animate_cracks, mp4_available
+    from taichi_gcm.render.crack_map import render_crack_views
+    from taichi_gcm.render.plots import plot_run
+    from taichi_gcm.render.vtk_out import write_vtk
 
     written: list[Path] = []
     if views:
@@ -163,7 +163,7 @@ def main(argv: list[str]) -> int:
     if args.vtk:
         written.append(write_vtk(run_dir, out_dir / "vtk"))
     if args.failure:
-        from .failure import render_failure
+        from taichi_gcm.render.failure import render_failure
         written += render_failure(run_dir, out_dir, friction_angle=args.friction_angle, size=size)
     for path in written:
         print(path)

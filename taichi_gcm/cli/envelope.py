@@ -17,7 +17,7 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     from taichi_gcm.analysis.envelope import envelope, format_markdown, read_results, run_dirs
-    from taichi_gcm.runio import write_json
+    from taichi_gcm.rundir.writer import write_json
     env = envelope(read_results(run_dirs(args.runs)))
     if args.json:
         write_json(Path(args.json), env)

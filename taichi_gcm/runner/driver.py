@@ -22,9 +22,9 @@ from taichi_gcm.engine.energy import budget, compression_across_gaps, stored_ene
 from taichi_gcm.errors import GcmError, Interrupted
 from taichi_gcm.labtests.adaptive import AdaptiveRate
 from taichi_gcm.labtests.loading import ADAPTIVE, FOLLOW
-from taichi_gcm.runformat import ENERGY_TERMS
+from taichi_gcm.rundir.formats import ENERGY_TERMS
 from taichi_gcm.labtests.measure import gauge_sets, gauge_strains, radial_strain
-from taichi_gcm.labtests.scene import contacted_area, follow_geometry
+from taichi_gcm.runner.scene import contacted_area, follow_geometry
 
 
 # a following membrane's panels may move this many platen rates per step: at the ends the
@@ -50,6 +50,11 @@ class Driver:
     OPTIONAL_SCALARS = {"cracks_at_peak": 0}
     ARRAYS = ("ref_x", "ref_panels", "iso_window", "iso_track")
     ISO_WINDOW = 5                                 # records averaged by the isotropic criterion
+
+    @classmethod
+    def required_scalars(cls) -> tuple[str, ...]:
+        """The scalars every checkpoint must hold for a resume (rundir.checkpoint.validate)."""
+        return tuple(k for k in cls.SCALARS if k not in cls.OPTIONAL_SCALARS)
 
     def __init__(self, scene, solver, load, history, bar, stop, checkpointer=None, t0=None):
         self.sc, self.sv, self.ld, self.hist, self.bar, self.stop = scene, solver, load, history, bar, stop

@@ -67,7 +67,7 @@ def software() -> dict:
     """Versions of taichi-gcm (with its git commit, or None) and of what it runs on."""
     import numpy as np
     import taichi as ti
-    from taichi_gcm import __version__
+    from taichi_gcm.version import __version__
     commit, dirty = _git()
     version = ti.__version__
     return dict(taichi_gcm=__version__, git_commit=commit, git_dirty=dirty,

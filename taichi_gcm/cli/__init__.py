@@ -131,11 +131,11 @@ def build_parser() -> argparse.ArgumentParser:
                      "instead of the run's own (only where the run ends changes; resume.log records it)")
     res.add_argument("--max-strain", type=_positive(float, "--max-strain"), default=None, help="a new strain cap")
     res.add_argument("--max-steps", type=_positive(int, "--max-steps"), default=None, help="a new step cap")
-    from taichi_gcm.cli_table2 import add_parser as add_table2
+    from taichi_gcm.cli.table2 import add_parser as add_table2
     add_table2(sub, _positive)
-    from taichi_gcm.cli_calibrate import add_parser as add_calibrate
+    from taichi_gcm.cli.calibrate import add_parser as add_calibrate
     add_calibrate(sub, _positive)
-    from taichi_gcm.cli_envelope import add_parser as add_envelope
+    from taichi_gcm.cli.envelope import add_parser as add_envelope
     add_envelope(sub)
     st = sub.add_parser("study", help="error against run time over rate, layout, damping, resolution")
     st.add_argument("--out", default="runs/study")
@@ -181,7 +181,7 @@ def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] == "render":
         return _render(argv[1:])
-    from taichi_gcm import provenance
+    from taichi_gcm.rundir import provenance
     recorded = provenance.set_command(["taichi-gcm", *argv])    # result.json's provenance.command
     try:
         args = build_parser().parse_args(argv)
@@ -189,19 +189,19 @@ def main(argv=None) -> int:
             raise InputError("give a command: run, resume, table2, calibrate, envelope, study, stability, cube, genesis or render "
                              "(taichi-gcm --help lists them)")
         if args.command == "genesis":
-            from taichi_gcm.genesis.pipeline import run_genesis_cli
-            return run_genesis_cli(args.assembly, seed=args.seed, no_cache=args.no_cache, out=args.out)
+            from taichi_gcm.cli.genesis import run as run_genesis
+            return run_genesis(args.assembly, seed=args.seed, no_cache=args.no_cache, out=args.out)
         if args.command == "cube":
             return _cube(args)
         if args.command == "table2":
-            from taichi_gcm.cli_table2 import run as table2
+            from taichi_gcm.cli.table2 import run as table2
             return table2(args, _out_dir)
         if args.command == "study":
             return _study(args)
         if args.command == "calibrate":
             return _calibrate(args)
         if args.command == "envelope":
-            from taichi_gcm.cli_envelope import run as envelope
+            from taichi_gcm.cli.envelope import run as envelope
             return envelope(args)
         if args.command == "stability":
             return _stability(args)
@@ -228,7 +228,7 @@ def main(argv=None) -> int:
 
 def _render(argv) -> int:
     try:
-        from taichi_gcm.render.cli import main as render_main
+        from taichi_gcm.cli.render import main as render_main
     except ImportError as exc:                               # pragma: no cover
         print(f"taichi-gcm: error: the render layer is not installed ({exc})", file=sys.stderr)
         return EXIT_FAIL
@@ -242,7 +242,7 @@ def _render(argv) -> int:
 
 def _run(args) -> int:
     from taichi_gcm.api import default_run_dir, run_in_dir
-    from taichi_gcm.labtests.request import RunRequest
+    from taichi_gcm.runner.request import RunRequest
     if args.assembly and args.specimen:
         raise InputError("give either --assembly or --specimen, not both")
     request = RunRequest(test=args.test, params=args.params, assembly=args.assembly or args.specimen,
@@ -268,8 +268,8 @@ def _out_dir(text: str, flag: str = "--out") -> Path:
 
 def _resume(args) -> int:
     from taichi_gcm.engine.backend import check_threads
-    from taichi_gcm.labtests.request import check_resume_dir, recorded_threads, resume_run
-    from taichi_gcm.rundir import locked
+    from taichi_gcm.runner.request import check_resume_dir, recorded_threads, resume_run
+    from taichi_gcm.rundir.lock import locked
     check_threads(args.threads)
     out = check_resume_dir(args.run_dir)
     with locked(out, note="resume"):                        # refused while another process writes it
@@ -300,8 +300,8 @@ def _report(args, out: Path, result: dict, what: str) -> int:
 
 
 def _calibrate(args) -> int:
-    from taichi_gcm.cli_calibrate import settings_from
-    from taichi_gcm.labtests.request import check_out_dir
+    from taichi_gcm.cli.calibrate import settings_from
+    from taichi_gcm.runner.request import check_out_dir
     from taichi_gcm.studies.calibrate import run_calibration
     s = settings_from(args)
     out = check_out_dir(_out_dir(args.out))
@@ -322,7 +322,7 @@ def _study(args) -> int:
                           rates=(4.0, 2.0, 1.0), layouts=("pcm", "gcm5"), alphas=(0.7,),
                           reference=dict(rate=0.5, layout="gcm5"))
     s = _study_overrides(s, args)
-    from taichi_gcm.labtests.request import check_out_dir
+    from taichi_gcm.runner.request import check_out_dir
     from taichi_gcm.studies.study import check_study
     check_study(s)                                          # every run's inputs, before --out is made
     check_out_dir(_out_dir(args.out))
@@ -405,7 +405,7 @@ def _study_overrides(s, args):
 
 def _stability(args) -> int:
     from taichi_gcm.verification.suite import run_suite, table
-    from taichi_gcm.labtests.request import check_out_dir
+    from taichi_gcm.runner.request import check_out_dir
     from taichi_gcm.verification.suite import CASES
     cases = [c.strip() for c in args.cases.split(",") if c.strip()]
     unknown = [c for c in cases if c not in CASES]
@@ -420,8 +420,8 @@ def _stability(args) -> int:
 
 
 def _cube(args) -> int:
-    from taichi_gcm.labtests.request import resolve_material
-    from taichi_gcm.scenes.cube import check_cube, run_cube_compression
+    from taichi_gcm.runner.request import resolve_material
+    from taichi_gcm.verification.cube import check_cube, run_cube_compression
     material = resolve_material(args.params)
     check_cube(args.n_side, args.layout, args.out)
     res = run_cube_compression(material, n_side=args.n_side, steps=args.steps,

@@ -1,12 +1,12 @@
 """Running a lab test: the step loop (``driver``), the run directory, signals, progress.
 
-``run_lab_test(scene, load, out_dir)`` drives a LabScene (``scenes.labtest``) under its
+``run_lab_test(scene, load, out_dir)`` drives a ``LabScene`` (``runner.scene``) under its
 loading settings (``loading.LoadSettings``) and, with ``out_dir``, writes the run directory:
 ``history.csv`` (and, with a confining membrane, ``membrane.csv``) as it goes, ``run.log``,
 optional ``snapshots/`` and ``checkpoints/``, then
 ``cracks.csv``, ``particles.npz`` and ``result.json`` (``result.assemble_result``) or
 ``INTERRUPTED.txt``. SIGINT / SIGTERM stop the loop at the next record (with a checkpoint
-when checkpoints are on). One process writes a run directory at a time (``rundir.locked``).
+when checkpoints are on). One process writes a run directory at a time (``rundir.lock.locked``).
 """
 from __future__ import annotations
 
@@ -16,18 +16,19 @@ import time
 from pathlib import Path
 
 from taichi_gcm.engine import schema as S
-from taichi_gcm.labtests.checkpoint import CKPT_DIR, clear, restore_solver
+from taichi_gcm.rundir.checkpoint import CKPT_DIR, clear, restore_solver
 from taichi_gcm.errors import InputError, Interrupted
-from taichi_gcm.progress import Progress
-from taichi_gcm.provenance import call_repr, collect, command, runtime
-from taichi_gcm.rundir import locked
-from taichi_gcm.runformat import ENERGY_COLUMNS, ENERGY_FILE, MEMBRANE_FILE, membrane_columns
-from taichi_gcm.runio import (HistoryWriter, SnapshotWriter, clear_snapshots, crack_log, write_cracks, write_json,
+from taichi_gcm.runner.progress import Progress
+from taichi_gcm.rundir.provenance import call_repr, collect, command, runtime
+from taichi_gcm.rundir.lock import locked
+from taichi_gcm.rundir.formats import ENERGY_COLUMNS, ENERGY_FILE, MEMBRANE_FILE, membrane_columns
+from taichi_gcm.rundir.writer import (HistoryWriter, SnapshotWriter, clear_snapshots, crack_log, write_cracks, write_json,
                      write_particles)
 from taichi_gcm.engine.solver import Solver
-from taichi_gcm.labtests.driver import Driver
+from taichi_gcm.runner.driver import Driver
 from taichi_gcm.labtests.loading import LoadSettings
-from taichi_gcm.labtests.result import assemble_result, crack_analysis, isotropic_summary
+from taichi_gcm.runner.result import assemble_result, crack_analysis, isotropic_summary
+from taichi_gcm.runner.scene import LabScene
 
 
 def run_lab_test(scene: LabScene, load: LoadSettings = LoadSettings(), out_dir=None, **options) -> dict:
@@ -45,11 +46,11 @@ def _run_lab_test(scene: LabScene, load: LoadSettings = LoadSettings(), out_dir=
                   extra: dict | None = None, solver=None) -> dict:
     """Run the scene's protocol; write the run directory if ``out_dir``; return result.
 
-    ``checkpointer`` (taichi_gcm.labtests.checkpoint.Checkpointer) writes the whole state every
+    ``checkpointer`` (taichi_gcm.rundir.checkpoint.Checkpointer) writes the whole state every
     ``checkpointer.every`` steps (and when interrupted); ``resume`` (a Checkpoint of this
     scene) continues from it, bit for bit as if the run had never stopped.
-    ``progress``: a bar or plain lines on stderr (taichi_gcm.progress); ``out_dir/run.log``
-    gets the plain lines either way. ``provenance`` (taichi_gcm.provenance.collect; made
+    ``progress``: a bar or plain lines on stderr (taichi_gcm.runner.progress); ``out_dir/run.log``
+    gets the plain lines either way. ``provenance`` (taichi_gcm.rundir.provenance.collect; made
     here when None) goes into result.json, and so do the ``extra`` fields (the caller's
     knowledge of the run, e.g. the request's ``study_error_bound``). ``solver``: what steps the
     scene (default a Solver of its own; a batch's scene view, labtests/batch.py).
@@ -74,7 +75,7 @@ def _run_lab_test(scene: LabScene, load: LoadSettings = LoadSettings(), out_dir=
         solver = Solver(scene.model, sync_every=load.record_every)
     history = HistoryWriter(out / "history.csv" if out is not None else None)
     if provenance is None:
-        provenance = collect(command(call_repr("taichi_gcm.labtests.run.run_lab_test", scene.test, load)),
+        provenance = collect(command(call_repr("taichi_gcm.runner.run.run_lab_test", scene.test, load)),
                              scene.model.material)
     bar = Progress(scene.test, enabled=progress, log_path=out / "run.log" if out is not None else None,
                    append=resume is not None)

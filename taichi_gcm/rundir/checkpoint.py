@@ -41,7 +41,8 @@ import taichi as ti
 from taichi_gcm.errors import InputError
 from taichi_gcm.engine import schema
 from taichi_gcm.engine.model import State, to_nd
-from taichi_gcm.runio import atomic_write
+from taichi_gcm.genesis.assembly import Assembly
+from taichi_gcm.rundir.writer import HISTORY_COLUMNS, atomic_write
 from taichi_gcm.engine.solver import CRACK_DTYPE
 
 MAGIC = b"TGCMCKPT"
@@ -142,8 +143,9 @@ def checkpoint_files(ckpt_dir) -> list[tuple[int, Path]]:
     return sorted(found, reverse=True)
 
 
-def load_latest(ckpt_dir) -> tuple[Checkpoint, list[str]]:
-    """The newest checkpoint that reads back intact, and why each newer one was skipped."""
+def load_latest(ckpt_dir, driver_scalars=()) -> tuple[Checkpoint, list[str]]:
+    """The newest checkpoint that reads back intact (``validate``: with the driver scalars a
+    resume needs), and why each newer one was skipped."""
     files = checkpoint_files(ckpt_dir)
     if not files:
         raise CheckpointError(f"{ckpt_dir}: no checkpoint files (ckpt-*.ckpt); was the run started with "
@@ -152,7 +154,7 @@ def load_latest(ckpt_dir) -> tuple[Checkpoint, list[str]]:
     for _, path in files:
         try:
             ckpt = read(path)
-            validate(ckpt)
+            validate(ckpt, driver_scalars)
             return ckpt, skipped
         except CheckpointError as exc:
             skipped.append(str(exc))
@@ -163,14 +165,12 @@ _RECIPE_KEYS = {"test": str, "material": dict, "scene": dict, "load": dict, "lab
 _SOLVER_KEYS = ("step", "rebuilds", "overruns", "sync_every")
 
 
-def validate(ckpt: Checkpoint) -> Checkpoint:
+def validate(ckpt: Checkpoint, driver_scalars=()) -> Checkpoint:
     """Check everything a resume reads from ``ckpt`` (keys, types, array names, dtypes and
-    shapes, the stored assembly) before the run directory is touched; CheckpointError
+    shapes, the stored assembly, the driver's ``driver_scalars``: the runner's
+    ``Driver.required_scalars()``) before the run directory is touched; CheckpointError
     ("incomplete checkpoint: ...") naming the file otherwise. A checksum proves the bytes
     are the ones written, not that the writer wrote all a resume needs."""
-    from taichi_gcm.genesis.assembly import Assembly
-    from taichi_gcm.labtests.driver import Driver
-    from taichi_gcm.runio import HISTORY_COLUMNS
 
     def bad(why):
         return CheckpointError(f"{ckpt.path}: incomplete checkpoint: {why}")
@@ -209,7 +209,7 @@ def validate(ckpt: Checkpoint) -> Checkpoint:
     rec = arrays.get("solver/reconstructed")
     if rec is None or rec.dtype != CRACK_DTYPE:
         raise bad("array 'solver/reconstructed' missing or of another dtype")
-    missing = [k for k in Driver.SCALARS if k not in meta["driver"] and k not in Driver.OPTIONAL_SCALARS]
+    missing = [k for k in driver_scalars if k not in meta["driver"]]
     if missing:
         raise bad(f"driver lacks {', '.join(map(repr, missing))}")
     for k in meta.get("driver_arrays", []):

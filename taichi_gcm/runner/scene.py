@@ -18,7 +18,7 @@ from taichi_gcm.engine.builder import ModelBuilder
 from taichi_gcm.engine.schema import DEFAULT_CONTACT_ORDER
 from taichi_gcm.errors import InputError
 from taichi_gcm.labtests import LAB_TESTS, LabTest, lab_test
-from taichi_gcm.engine.materials import Material
+from taichi_gcm.materials import Material
 from taichi_gcm.engine.model import QUASI_STATIC, Model
 from taichi_gcm.engine.schema import DEFAULT_CRACKED_CONTACT
 

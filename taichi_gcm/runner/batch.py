@@ -89,7 +89,7 @@ def run_scenes(scenes, loads, out_dirs=None, options=None, solver_options=None, 
     context its run holds (a run directory's claim: rundir locks are per thread, so it is
     entered in the scene's thread). Returns, per scene, its result dict or the exception
     that ended it."""
-    from taichi_gcm.labtests.run import run_lab_test
+    from taichi_gcm.runner.run import run_lab_test
     n = len(scenes)
     out_dirs = list(out_dirs) if out_dirs is not None else [None] * n
     options = list(options) if options is not None else [{} for _ in range(n)]
@@ -135,17 +135,17 @@ def run_requests(requests, out_dirs, overwrite: bool = False, command=None) -> l
     """``request.run_request`` for each RunRequest, on one batch: every request checked before
     any scene is built, each run directory claimed in its scene's thread (rundir locks are per
     thread); returns per request its result or its exception."""
-    from taichi_gcm.labtests.request import check_run, request_scene, study_bound
-    from taichi_gcm.provenance import call_repr, collect
-    from taichi_gcm.provenance import command as provenance_command
-    from taichi_gcm.rundir import claim_fresh
+    from taichi_gcm.runner.request import check_run, request_scene, study_bound
+    from taichi_gcm.rundir.provenance import call_repr, collect
+    from taichi_gcm.rundir.provenance import command as provenance_command
+    from taichi_gcm.rundir.lock import claim_fresh
     if len(requests) != len(out_dirs):
         raise InputError(f"batch: {len(requests)} requests, {len(out_dirs)} run directories")
     checked = [check_run(req, out, overwrite=overwrite) for req, out in zip(requests, out_dirs)]
     scenes, options = [], []
     for req, chk in zip(requests, checked):
         _, _, scene, label = request_scene(req, chk)
-        prov = collect(command or provenance_command(call_repr("taichi_gcm.labtests.batch.run_requests", req)),
+        prov = collect(command or provenance_command(call_repr("taichi_gcm.runner.batch.run_requests", req)),
                        chk.material)
         scenes.append(scene)
         options.append(dict(label=label, provenance=prov, extra=study_bound(scene, chk.load, chk.assembly_name)))

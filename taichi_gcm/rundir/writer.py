@@ -2,7 +2,7 @@
 ``result.json`` (written last and atomically, so a directory with a result.json is a
 finished run and a crash never leaves a half-written one).
 
-The formats are declared in ``taichi_gcm.runformat`` (what ``render/`` and ``analysis/`` read;
+The formats are declared in ``taichi_gcm.rundir.formats`` (what ``render/`` and ``analysis/`` read;
 described in docs/render.md, "Outputs").
 """
 from __future__ import annotations
@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from taichi_gcm.engine import schema as K
-from taichi_gcm.runformat import CRACK_COLUMNS, CRACK_MODES, HISTORY_BASE_COLUMNS, HISTORY_COLUMNS
+from taichi_gcm.rundir.formats import CRACK_COLUMNS, CRACK_MODES, HISTORY_BASE_COLUMNS, HISTORY_COLUMNS
 
 MODE_NAMES = dict(zip((K.POINT_TENSION, K.POINT_SHEAR), CRACK_MODES))     # point state -> crack mode
 
