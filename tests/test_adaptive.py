@@ -53,10 +53,10 @@ class _Stub:
         self.walls[1, 2] = height
         self.walls[2:] = -n * radius
         self.d = object.__new__(Driver)
-        self.d.sc = SimpleNamespace(membrane=np.arange(2, 6), top=1, bottom=0, height0=height,
+        self.d.scene = SimpleNamespace(membrane=np.arange(2, 6), top=1, bottom=0, height0=height,
                                     model=SimpleNamespace(host={"wall_n": np.vstack([np.zeros((2, 3)), n])}))
-        self.d.sv = SimpleNamespace(state=SimpleNamespace(wall_positions=lambda: self.walls.copy()))
-        self.d.ld = SimpleNamespace(record_every=record_every)
+        self.d.solver = SimpleNamespace(state=SimpleNamespace(wall_positions=lambda: self.walls.copy()))
+        self.d.settings = SimpleNamespace(record_every=record_every)
         self.d.rate, self.d.radius, self.d.iso_track = rate, radius, None
         self.n = n
 

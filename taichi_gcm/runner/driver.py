@@ -57,7 +57,7 @@ class Driver:
         return tuple(k for k in cls.SCALARS if k not in cls.OPTIONAL_SCALARS)
 
     def __init__(self, scene, solver, load, history, bar, stop, checkpointer=None, t0=None):
-        self.sc, self.sv, self.ld, self.hist, self.bar, self.stop = scene, solver, load, history, bar, stop
+        self.scene, self.solver, self.settings, self.hist, self.bar, self.stop = scene, solver, load, history, bar, stop
         self.ckpt = checkpointer
         self.snapshots = None                    # runio.SnapshotWriter, or none taken
         # side files (runio.HistoryWriter) by name, "membrane" (membrane.csv) and "energy"
@@ -109,13 +109,13 @@ class Driver:
     def checkpoint(self, force: bool = False):
         """Write a checkpoint if one is due (or ``force``); call only right after a
         synchronised solver.step, at the end of a loop iteration."""
-        if self.ckpt is None or not (force or self.ckpt.due(self.sv.state.step)):
+        if self.ckpt is None or not (force or self.ckpt.due(self.solver.state.step)):
             return
         meta = {k: getattr(self, k) for k in self.SCALARS}
         arrays = {k: getattr(self, k) for k in self.ARRAYS}
         for name, log in self.logs.items():
             arrays[f"{name}_rows"] = np.array(log.rows, float).reshape(-1, len(log.names))
-        self.ckpt.save(self.sv, meta, arrays, self.hist.rows, self.elapsed())
+        self.ckpt.save(self.solver, meta, arrays, self.hist.rows, self.elapsed())
 
     def restore(self, ckpt):
         """Continue from a checkpoint: loop variables and history so far (the solver's state
@@ -134,55 +134,55 @@ class Driver:
     def snapshot(self):
         """Save the particle state if a snapshot is due (right after a record)."""
         if self.snapshots is not None and self.snapshots.due(self.load_steps):
-            self.snapshots.write(self.sv)
+            self.snapshots.write(self.solver)
 
     # -- measurement -----------------------------------------------------------
     def _gap(self):
-        w = self.sv.state.wall_positions()
-        return float(w[self.sc.top, 2] - w[self.sc.bottom, 2])
+        w = self.solver.state.wall_positions()
+        return float(w[self.scene.top, 2] - w[self.scene.bottom, 2])
 
     def _platen_load(self):
-        f = self.sv.state.wall_forces()
-        return 0.5 * (f[self.sc.top] + f[self.sc.bottom])
+        f = self.solver.state.wall_forces()
+        return 0.5 * (f[self.scene.top] + f[self.scene.bottom])
 
     def _lateral(self):
         """Lateral strain, compression positive."""
-        if len(self.sc.membrane):
+        if len(self.scene.membrane):
             return float(np.mean(self._panel_inward()) / self.radius)
-        return -radial_strain(self.ref_x, self.sv.state.positions())
+        return -radial_strain(self.ref_x, self.solver.state.positions())
 
     def _panel_inward(self):
-        w = self.sv.state.wall_positions()[self.sc.membrane]
-        n = self.sc.model.host["wall_n"][self.sc.membrane]
+        w = self.solver.state.wall_positions()[self.scene.membrane]
+        n = self.scene.model.host["wall_n"][self.scene.membrane]
         return np.einsum("ij,ij->i", w - self.ref_panels, n)
 
     def _confinement(self):
-        if not len(self.sc.membrane):
+        if not len(self.scene.membrane):
             return 0.0
-        f = self.sv.state.wall_forces()[self.sc.membrane]
+        f = self.solver.state.wall_forces()[self.scene.membrane]
         return float(np.sum(f) / np.sum(self._panel_areas()))
 
     def _follow_geometry(self):
         """Where the panels go at the current platen gap (``scene.follow_geometry``)."""
-        sc = self.sc
-        w = self.sv.state.wall_positions()
-        return follow_geometry(sc, w[sc.membrane], sc.model.host["wall_n"][sc.membrane], w[sc.bottom, 2], w[sc.top, 2])
+        scene = self.scene
+        w = self.solver.state.wall_positions()
+        return follow_geometry(scene, w[scene.membrane], scene.model.host["wall_n"][scene.membrane], w[scene.bottom, 2], w[scene.top, 2])
 
     def _panel_areas(self):
         """The area [m2] each panel's servo holds the confinement on: its nominal area
         (fixed membrane), or its share of the deformed cylinder's surface (following)."""
-        return self._follow_geometry().area if self.follows else self.sc.panel_area
+        return self._follow_geometry().area if self.follows else self.scene.panel_area
 
     def ring_ratios(self) -> np.ndarray:
         """Per ring of panels (level j from the bottom): the confinement it holds (its panel
         force over its contacted area, ``scene.contacted_area``) over the target."""
-        sc, st = self.sc, self.sv.state
+        scene, st = self.scene, self.solver.state
         w = st.wall_positions()
-        area = contacted_area(sc, w[sc.membrane], sc.model.host["wall_n"][sc.membrane],
-                              self.sv.wall_extents()[sc.membrane, 0], w[sc.bottom, 2], w[sc.top, 2])
-        force = np.bincount(sc.panel_level, weights=st.wall_forces()[sc.membrane], minlength=sc.membrane_levels)
-        ring_area = np.bincount(sc.panel_level, weights=area, minlength=sc.membrane_levels)
-        return force / (self.ld.confinement * ring_area)
+        area = contacted_area(scene, w[scene.membrane], scene.model.host["wall_n"][scene.membrane],
+                              self.solver.wall_extents()[scene.membrane, 0], w[scene.bottom, 2], w[scene.top, 2])
+        force = np.bincount(scene.panel_level, weights=st.wall_forces()[scene.membrane], minlength=scene.membrane_levels)
+        ring_area = np.bincount(scene.panel_level, weights=area, minlength=scene.membrane_levels)
+        return force / (self.settings.confinement * ring_area)
 
     def follow_vmax(self) -> float:
         """Servo travel limit of a following membrane's panels [m per step]: FOLLOW_VMAX_RATES
@@ -191,7 +191,7 @@ class Driver:
         the base rate) is then the fixed-rate test's, bit for bit; with 8x panels there it
         met its tolerance in a fifth of the steps, less settled, and the lateral strain
         measured from the panels drifted for the rest of the test (tiny, 10 MPa)."""
-        built = float(self.sc.model.host["wall_const"][self.sc.membrane[0], S.WC_VMAX])
+        built = float(self.scene.model.host["wall_const"][self.scene.membrane[0], S.WC_VMAX])
         return max(built, FOLLOW_VMAX_RATES * self.rate * self.rate_multiple)
 
     def follow(self):
@@ -201,26 +201,26 @@ class Driver:
         if not self.follows:
             return
         geo = self._follow_geometry()
-        vmax = np.full(len(self.sc.membrane), self.follow_vmax())
-        self.sv.set_wall_geometry(self.sc.membrane, geo.centre, geo.half1, geo.half2, vmax)
-        gain = self.ld.servo_gain if self.ld.confinement > 0 else 0.0
-        self.sv.state.set_servo(self.sc.membrane, self.ld.confinement * geo.area, gain)
+        vmax = np.full(len(self.scene.membrane), self.follow_vmax())
+        self.solver.set_wall_geometry(self.scene.membrane, geo.centre, geo.half1, geo.half2, vmax)
+        gain = self.settings.servo_gain if self.settings.confinement > 0 else 0.0
+        self.solver.state.set_servo(self.scene.membrane, self.settings.confinement * geo.area, gain)
 
     def record(self):
         load = self._platen_load()
         disp = self.ref_gap - self._gap()
-        strain, stress, lateral = self.lab.measure(disp, load, self.ref_gap, self.sc.geometry, self._lateral)
-        ten, she = self.sv.crack_counts()
-        corrected = self.lab.corrected_stress(load, self.sc.geometry, lateral)
-        gauge = gauge_strains(self.gauge, self.ref_x, self.sv.state.positions()) if self.gauge is not None \
+        strain, stress, lateral = self.lab.measure(disp, load, self.ref_gap, self.scene.geometry, self._lateral)
+        ten, she = self.solver.crack_counts()
+        corrected = self.lab.corrected_stress(load, self.scene.geometry, lateral)
+        gauge = gauge_strains(self.gauge, self.ref_x, self.solver.state.positions()) if self.gauge is not None \
             else (math.nan, math.nan)
         gap_share, residual = self._survey(strain)
-        row = (self.sv.state.step, strain, lateral, strain + 2 * lateral, stress / 1e6,
+        row = (self.solver.state.step, strain, lateral, strain + 2 * lateral, stress / 1e6,
                self._confinement() / 1e6, ten, she, disp, load, corrected / 1e6, *gauge, gap_share, residual,
                self.rate * self.rate_multiple)
         self.hist.add(row)
         if "membrane" in self.logs:
-            self.logs["membrane"].add((self.sv.state.step, strain, *self.ring_ratios()))
+            self.logs["membrane"].add((self.solver.state.step, strain, *self.ring_ratios()))
         return strain, stress, ten + she
 
     def _survey(self, strain: float) -> tuple[float, float]:
@@ -228,23 +228,23 @@ class Driver:
         of the stored-energy kernel (engine/energy.py); the budget's terms go to energy.csv.
         The "surface" reading carries nothing across gaps by construction: without the energy
         budget its share is 0 without the pass."""
-        if not self.energy and self.sv.features.surface_contact:
+        if not self.energy and self.solver.features.surface_contact:
             return 0.0, math.nan
-        stored = stored_energy(self.sv)
-        share = compression_across_gaps(self.sv, stored)["share"]
+        stored = stored_energy(self.solver)
+        share = compression_across_gaps(self.solver, stored)["share"]
         if not self.energy:
             return share, math.nan
-        b = budget(self.sv, stored)
+        b = budget(self.solver, stored)
         if "energy" in self.logs:
-            self.logs["energy"].add((self.sv.state.step, strain, *(b[t] for t in ENERGY_TERMS), b["residual"]))
+            self.logs["energy"].add((self.solver.state.step, strain, *(b[t] for t in ENERGY_TERMS), b["residual"]))
         return share, b["residual"]
 
     def _adapt_rate(self, cracks: int) -> None:
         """Adaptive loading (labtests/adaptive.py): the platen speed for the next record."""
         if self.adaptive is not None:
-            f = self.sv.state.wall_forces()
+            f = self.solver.state.wall_forces()
             multiple, self.rate_latched = self.adaptive.next(self.rate_multiple, self.rate_latched,
-                                                             cracks - self.last_cracks, f[self.sc.top], f[self.sc.bottom])
+                                                             cracks - self.last_cracks, f[self.scene.top], f[self.scene.bottom])
             if multiple != self.rate_multiple:
                 self.rate_multiple = multiple
                 self._set_platen_speed()
@@ -252,8 +252,8 @@ class Driver:
 
     def _set_platen_speed(self) -> None:
         # the rate is per step: a speed of rate / dt (dt = 1 in quasi-static mode)
-        speed = self.rate * self.rate_multiple / self.sv.model.dt
-        self.sv.state.set_wall_velocity([self.sc.bottom, self.sc.top], [[0.0, 0.0, 0.0], [0.0, 0.0, -speed]])
+        speed = self.rate * self.rate_multiple / self.solver.model.dt
+        self.solver.state.set_wall_velocity([self.scene.bottom, self.scene.top], [[0.0, 0.0, 0.0], [0.0, 0.0, -speed]])
 
     # -- phases ----------------------------------------------------------------
     def _check_stop(self):
@@ -262,42 +262,42 @@ class Driver:
             raise Interrupted("interrupted")
 
     def _iso_walls(self):
-        sc = self.sc
-        walls = np.concatenate([[sc.bottom, sc.top], sc.membrane])
+        scene = self.scene
+        walls = np.concatenate([[scene.bottom, scene.top], scene.membrane])
         areas = np.concatenate([[self.area, self.area], self._panel_areas()])
         return walls, areas
 
     def iso_groups(self):
         """Group of each isotropic wall: 0 bottom platen, 1 top platen, 2.. one ring of
         membrane panels per level (panels at the same height)."""
-        z = self.sc.model.host["wall_x"][self.sc.membrane, 2]          # as built: panels move radially
-        _, level = np.unique(np.round(z / max(self.sc.height0, 1e-30), 9), return_inverse=True)
+        z = self.scene.model.host["wall_x"][self.scene.membrane, 2]          # as built: panels move radially
+        _, level = np.unique(np.round(z / max(self.scene.height0, 1e-30), 9), return_inverse=True)
         return np.concatenate([[0, 1], 2 + level])
 
     def isotropic_start(self):
         """Servo every wall to the confining stress (no confinement: no isotropic phase)."""
-        st, sc, ld = self.sv.state, self.sc, self.ld
+        st, scene, settings = self.solver.state, self.scene, self.settings
         walls, areas = self._iso_walls()
-        st.set_servo(walls, ld.confinement * areas, ld.servo_gain)
+        st.set_servo(walls, settings.confinement * areas, settings.servo_gain)
         self.phase = "isotropic"
-        if ld.confinement <= 0:
+        if settings.confinement <= 0:
             st.set_servo(walls, 0.0, 0.0)
-            self.ref_panels = st.wall_positions()[sc.membrane]
+            self.ref_panels = st.wall_positions()[scene.membrane]
             self.phase = "load-start"
 
     def isotropic(self):
         """Servo every wall to the confining stress until all are within tolerance."""
-        st, sc, ld = self.sv.state, self.sc, self.ld
-        target = ld.confinement
+        st, scene, settings = self.solver.state, self.scene, self.settings
+        target = settings.confinement
         walls, areas = self._iso_walls()
         group = self.iso_groups()
         group_area = np.bincount(group, weights=areas)
         if self.iso_window is None:
             self.iso_window = np.full((self.ISO_WINDOW, group_area.size), np.nan)
-        while self.iso_steps < ld.iso_max_steps:
+        while self.iso_steps < settings.iso_max_steps:
             self._check_stop()
-            self.sv.step(ld.record_every)
-            self.iso_steps += ld.record_every
+            self.solver.step(settings.record_every)
+            self.iso_steps += settings.record_every
             f = st.wall_forces()[walls]
             if self.follows:                                 # the panels' areas change
                 group_area = np.bincount(group, weights=self._iso_walls()[1])
@@ -310,18 +310,18 @@ class Driver:
             self.ok_records = self.ok_records + 1
             self.bar.show(f"isotropic {target / 1e6:.1f} MPa: step {st.step}, worst group error {self.err_groups:.2%}, "
                           f"creep {creep:.2f} of the loading rate")
-            if self.ok_records >= self.ISO_WINDOW and self.err_groups < ld.iso_tolerance and creep <= ld.iso_settle:
+            if self.ok_records >= self.ISO_WINDOW and self.err_groups < settings.iso_tolerance and creep <= settings.iso_settle:
                 break
             self.follow()
             self.checkpoint()
         else:
             raise GcmError(f"isotropic confinement of {target / 1e6:g} MPa not reached within "
-                           f"{ld.iso_max_steps} steps (error {self.err_groups:.1%}); raise iso_max_steps or "
+                           f"{settings.iso_max_steps} steps (error {self.err_groups:.1%}); raise iso_max_steps or "
                            "the servo gain")
-        st.set_servo([sc.bottom, sc.top], 0.0, 0.0)
+        st.set_servo([scene.bottom, scene.top], 0.0, 0.0)
         self.ref_gap = self._gap()
         self.ref_x = st.positions()
-        self.ref_panels = st.wall_positions()[sc.membrane]
+        self.ref_panels = st.wall_positions()[scene.membrane]
         self.phase = "load-start"
 
     def _iso_creep(self) -> float:
@@ -332,24 +332,24 @@ class Driver:
         front of it runs inwards at its speed limit for as long as that lasts (tiny, soft
         material) and says nothing about the specimen. Call once per isotropic record: it
         keeps the window (the gap, then each panel's position along its normal)."""
-        st, sc = self.sv.state, self.sc
+        st, scene = self.solver.state, self.scene
         w = st.wall_positions()
-        inward = np.einsum("ij,ij->i", w[sc.membrane], sc.model.host["wall_n"][sc.membrane])
+        inward = np.einsum("ij,ij->i", w[scene.membrane], scene.model.host["wall_n"][scene.membrane])
         now = np.concatenate([[self._gap()], inward])[None, :]
         self.iso_track = now if self.iso_track is None else np.vstack([self.iso_track, now])[-(self.ISO_WINDOW + 1):]
         if len(self.iso_track) <= self.ISO_WINDOW:
             return math.inf
-        steps = self.ISO_WINDOW * self.ld.record_every
+        steps = self.ISO_WINDOW * self.settings.record_every
         travel = self.iso_track[-1] - self.iso_track[0]
-        axial = abs(travel[0]) / (steps * sc.height0)
+        axial = abs(travel[0]) / (steps * scene.height0)
         lateral = abs(float(np.median(travel[1:]))) / (steps * self.radius)
-        return max(axial, lateral) / (self.rate / sc.height0)
+        return max(axial, lateral) / (self.rate / scene.height0)
 
     def load_start(self):
-        st, sc = self.sv.state, self.sc
+        st, scene = self.solver.state, self.scene
         self._set_platen_speed()
         if self.ref_panels is None:
-            self.ref_panels = st.wall_positions()[sc.membrane]
+            self.ref_panels = st.wall_positions()[scene.membrane]
         self.record()
         self.follow()
         self.snapshot()
@@ -357,36 +357,36 @@ class Driver:
 
     def fraction_of_cap(self, strain: float) -> float:
         """How far the loading is towards its strain or step cap (the nearer one)."""
-        ld = self.ld
-        steps = self.load_steps / ld.max_steps if ld.max_steps else 0.0
-        return max(strain / ld.max_strain_for(self.lab), steps, 0.0)
+        settings = self.settings
+        steps = self.load_steps / settings.max_steps if settings.max_steps else 0.0
+        return max(strain / settings.max_strain_for(self.lab), steps, 0.0)
 
     def load(self):
-        st, ld = self.sv.state, self.ld
+        st, settings = self.solver.state, self.settings
         while True:
             self._check_stop()
-            self.sv.step(ld.record_every)
-            self.load_steps += ld.record_every
+            self.solver.step(settings.record_every)
+            self.load_steps += settings.record_every
             strain, stress, cracks = self.record()
             self.follow()
             self._adapt_rate(cracks)
             self.snapshot()
             if stress > self.peak:
                 self.peak, self.cracks_at_peak = stress, cracks
-            ten, she = self.sv.crack_counts()
+            ten, she = self.solver.crack_counts()
             self.bar.show(f"step {st.step}  strain {strain * 100:.3f}%  stress {stress / 1e6:.1f} MPa  "
                           f"peak {self.peak / 1e6:.1f}  cracks {ten}t/{she}s",
                           fraction=self.fraction_of_cap(strain))
             # post-peak: the stress fell below the fraction of its peak while bonds broke after
             # it (a drop without new cracks is a contact slipping, e.g. a disc seating on its
             # platens: the test goes on)
-            if cracks > self.cracks_at_peak and self.peak > 0 and stress < ld.stop_fraction * self.peak:
+            if cracks > self.cracks_at_peak and self.peak > 0 and stress < settings.stop_fraction * self.peak:
                 self.reason = "post-peak"
                 break
-            if strain >= ld.max_strain_for(self.lab):
+            if strain >= settings.max_strain_for(self.lab):
                 self.reason = "strain cap"
                 break
-            if ld.max_steps is not None and self.load_steps >= ld.max_steps:
+            if settings.max_steps is not None and self.load_steps >= settings.max_steps:
                 self.reason = "step cap"
                 break
             self.checkpoint()
