@@ -25,3 +25,22 @@ class CapacityError(GcmError):
 
 class Interrupted(GcmError):
     """The run was stopped by the user (SIGINT/SIGTERM); its history is on disk (exit 130)."""
+
+
+class RunDirError(InputError):
+    """A run directory, or one of its files, that cannot be read as taichi-gcm wrote it. The
+    message names the file and what is wrong with it (missing, garbled, cut mid-row, wrong
+    columns). Raised by ``taichi_gcm.rundir.reader``, the one reader of run directories."""
+
+
+class RunDirNotFoundError(RunDirError, FileNotFoundError):
+    """The run directory does not exist or is not a directory."""
+
+
+class RunFileNotFoundError(RunDirError, FileNotFoundError):
+    """A file the caller needs is missing from the run directory."""
+
+
+class RunFileError(RunDirError, ValueError):
+    """A run file exists but is garbled: bad JSON/CSV/NPZ, a missing column or key, a row cut
+    short, a wrong shape or an impossible value."""

@@ -29,7 +29,6 @@ import hashlib
 import io
 import json
 import os
-import re
 import struct
 import zipfile
 from dataclasses import dataclass
@@ -42,6 +41,8 @@ from taichi_gcm.errors import InputError
 from taichi_gcm.engine import schema
 from taichi_gcm.engine.model import State, to_nd
 from taichi_gcm.genesis.assembly import Assembly
+from taichi_gcm.rundir.formats import CHECKPOINT_DIR
+from taichi_gcm.rundir.states import CHECKPOINT_RE, checkpoint_files  # noqa: F401  (the one listing of checkpoints/)
 from taichi_gcm.rundir.writer import HISTORY_COLUMNS, atomic_write
 from taichi_gcm.engine.solver import CRACK_DTYPE
 
@@ -50,9 +51,8 @@ FORMAT_VERSION = 1
 KIND = "taichi-gcm lab-test checkpoint"
 HEADER = struct.Struct("<8sIQ32s")               # magic, version, payload length, sha256
 KEEP = 2                                         # checkpoints kept in a run directory
-CKPT_DIR = "checkpoints"
+CKPT_DIR = CHECKPOINT_DIR
 WALL_GEOMETRY = ("wall_const", "wall_followed", "wall_reach")   # Solver.wall_geometry()
-_NAME_RE = re.compile(r"^ckpt-(\d{10})\.ckpt$")
 _TI_DTYPES = {np.dtype(np.float64): ti.f64, np.dtype(np.float32): ti.f32,
               np.dtype(np.int32): ti.i32, np.dtype(np.int64): ti.i64}
 
@@ -134,15 +134,6 @@ def _json_default(value):
 
 
 # ---------------------------------------------------------------------- run directory
-def checkpoint_files(ckpt_dir) -> list[tuple[int, Path]]:
-    """(step, path) of the checkpoint files in ``ckpt_dir``, newest first."""
-    ckpt_dir = Path(ckpt_dir)
-    if not ckpt_dir.is_dir():
-        return []
-    found = [(int(m.group(1)), p) for p in ckpt_dir.iterdir() if (m := _NAME_RE.match(p.name))]
-    return sorted(found, reverse=True)
-
-
 def load_latest(ckpt_dir, driver_scalars=()) -> tuple[Checkpoint, list[str]]:
     """The newest checkpoint that reads back intact (``validate``: with the driver scalars a
     resume needs), and why each newer one was skipped."""
@@ -239,7 +230,7 @@ def clear(ckpt_dir, temporaries_only: bool = False) -> None:
         return
     for p in ckpt_dir.iterdir():
         temporary = p.name.startswith(".ckpt-") and p.name.endswith(".tmp")
-        if temporary or (not temporaries_only and (_NAME_RE.match(p.name) or p.name == "resume.log")):
+        if temporary or (not temporaries_only and (CHECKPOINT_RE.match(p.name) or p.name == "resume.log")):
             p.unlink(missing_ok=True)
 
 

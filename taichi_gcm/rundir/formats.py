@@ -1,7 +1,8 @@
 """The run directory's file formats, declared once (no NumPy, no Taichi: the renderer reads it).
 
-Written by ``taichi_gcm.rundir.writer`` (and the cube scene), read by ``taichi_gcm.render.run_io`` and
-``taichi_gcm.analysis.runfiles``; the files are described in docs/render.md ("Outputs").
+Written by ``taichi_gcm.rundir.writer`` (and the cube scene), read by ``taichi_gcm.rundir.reader`` (the
+one reader: renderer, analysis, envelope, table2, resume and the API read through it); the files are
+described in docs/render.md ("Outputs").
 
 history.csv, one row per record, compression positive:
     step, axial_strain, lateral_strain, volumetric_strain (= axial + 2 lateral), axial_stress_MPa
@@ -46,6 +47,8 @@ ENERGY_TERMS = ("boundary_work", "panel_edge_work", "wall_host_work", "mass_scal
 ENERGY_COLUMNS = ("step", "axial_strain") + tuple(f"{t}_J" for t in ENERGY_TERMS) + ("residual",)
 CRACK_COLUMNS = ("bond", "point", "mode", "step", "x", "y", "z", "nx", "ny", "nz", "rb")
 CRACK_MODES = ("tension", "shear")
+SNAPSHOT_DIR = "snapshots"         # snapshots/step_<solver step, 8 digits>.npz
+CHECKPOINT_DIR = "checkpoints"     # checkpoints/ckpt-<solver step, 10 digits>.ckpt (rundir.checkpoint)
 
 
 def membrane_columns(levels: int) -> tuple:

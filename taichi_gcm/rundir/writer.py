@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from taichi_gcm.engine import schema as K
-from taichi_gcm.rundir.formats import CRACK_COLUMNS, CRACK_MODES, HISTORY_BASE_COLUMNS, HISTORY_COLUMNS
+from taichi_gcm.rundir.formats import CRACK_COLUMNS, CRACK_MODES, HISTORY_BASE_COLUMNS, HISTORY_COLUMNS, SNAPSHOT_DIR  # noqa: F401
 
 MODE_NAMES = dict(zip((K.POINT_TENSION, K.POINT_SHEAR), CRACK_MODES))     # point state -> crack mode
 
@@ -119,7 +119,7 @@ class HistoryWriter:
 
 
 def crack_log(cracks: np.ndarray, bond_radius: np.ndarray) -> dict[str, np.ndarray]:
-    """Solver.cracks() as the arrays ``analysis.read_cracks`` gives for cracks.csv: bond,
+    """Solver.cracks() as the arrays ``rundir.reader.read_cracks`` gives for cracks.csv: bond,
     point, step, mode (0 tension, 1 shear), position, normal (K, 3), rb (the bond radius)."""
     mode = np.where(cracks["mode"] == K.POINT_TENSION, 0, 1).astype(np.int8)   # CRACK_MODES' index
     return dict(bond=cracks["bond"].astype(np.int64), point=cracks["point"].astype(np.int64), mode=mode,
@@ -159,14 +159,13 @@ def write_particles(path: Path, solver, wall_kind: np.ndarray) -> None:
     _write_npz(path, dict(x_initial=m.host["x0"], bonds=m.host["bonds"], **_state_arrays(solver, wall_kind)))
 
 
-SNAPSHOT_DIR = "snapshots"
 
 
 class SnapshotWriter:
     """``snapshots/step_XXXXXXXX.npz`` every ``every`` loading steps (from the start of
     loading): particles.npz without x_initial and bonds (x, r, v, w (N, 3|-), point_state
     (M, P) int8, wall_point, wall_normal (W, 3), wall_kind (W,)), named by the solver
-    step, compressed; read by render/run_io.load_snapshot."""
+    step, compressed; read by rundir.reader.read_snapshot."""
 
     def __init__(self, run_dir: Path, every: int, wall_kind: np.ndarray):
         self.dir, self.every, self.wall_kind = Path(run_dir) / SNAPSHOT_DIR, int(every), wall_kind
