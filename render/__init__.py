@@ -18,7 +18,8 @@ Public API (see ``docs/render.md``):
 - ``render_failure(run_dir, out_dir=None, friction_angle=None)`` (all failure pictures and
   failure.json), ``render_crack_steps``, ``render_fracture_planes``, ``render_failure_panel``;
   plots in ``render.failure_plots`` (docs/failure.md)
-- errors: ``RenderInputError`` and its subclasses; colours: ``TENSION_RGB``, ``SHEAR_RGB``.
+- errors: ``RenderInputError`` and its subclasses, the run directory's ``RunDirNotFoundError``,
+  ``RunFileNotFoundError``, ``RunFileError`` (from ``taichi_gcm.errors``); colours: ``TENSION_RGB``, ``SHEAR_RGB``.
 """
 
 from .animate import animate_cracks

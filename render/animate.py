@@ -24,7 +24,8 @@ from . import style, views
 from .errors import RenderArgumentError, RenderDependencyError
 from .meshes import disc_polygons
 from .plots import STRAIN_UNIT
-from .run_io import CRACK_MODES, Cracks, geometry_of, load_cracks, load_history, load_result, require_run_dir
+from taichi_gcm.rundir.formats import CRACK_MODES
+from taichi_gcm.rundir.reader import Cracks, geometry_of, read_cracks, read_history, read_result, require_run_dir
 
 
 def frame_steps(history_steps: np.ndarray, frames: int) -> np.ndarray:
@@ -38,7 +39,7 @@ class _GrowingDiscs:
     def __init__(self, cracks: Cracks, sides: int = style.DISC_SIDES):
         self.sides = sides
         self.steps = cracks.step
-        self.points, self.faces = disc_polygons(cracks.position, cracks.normal, cracks.disc_radius, sides)
+        self.points, self.faces = disc_polygons(cracks.position, cracks.unit_normal, cracks.disc_radius, sides)
 
     def count_at(self, step: int) -> int:
         return int(np.searchsorted(self.steps, step, side="right"))
@@ -141,10 +142,10 @@ def animate_cracks(run_dir: str | Path, out_path: str | Path | None = None, fram
     writer_kwargs = _writer_kwargs(out_path, fps)
     cut = cut or view == "cut"
 
-    result = load_result(run_dir)
+    result = read_result(run_dir, LAB_TESTS, geometry=True)
     geometry = geometry_of(result, run_dir / "result.json")
-    history = load_history(run_dir)
-    cracks = load_cracks(run_dir)
+    history = read_history(run_dir)
+    cracks = read_cracks(run_dir)
     if cut:
         cracks = cracks.select(views.cut_mask(cracks, geometry))
     growing = {m: _GrowingDiscs(cracks.select(cracks.mode == i)) for i, m in enumerate(CRACK_MODES)}

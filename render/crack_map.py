@@ -18,8 +18,10 @@ from __future__ import annotations
 from pathlib import Path
 
 from . import views
+from .views import VIEWS, check_size
 from .errors import RenderArgumentError
-from .run_io import geometry_of, load_cracks, load_result, peak_step, require_run_dir
+from taichi_gcm.labtests import LAB_TESTS
+from taichi_gcm.rundir.reader import geometry_of, peak_step, read_cracks, read_result, require_run_dir
 
 
 def until_step(run_dir: Path, result: dict, until) -> tuple[int | None, str]:
@@ -28,7 +30,7 @@ def until_step(run_dir: Path, result: dict, until) -> tuple[int | None, str]:
     if until is None:
         return None, ""
     if until == "peak":
-        return peak_step(run_dir, result), " - to peak"
+        return peak_step(run_dir, LAB_TESTS[result["test"]].curve), " - to peak"
     if isinstance(until, str) and until.isdigit():
         until = int(until)
     if not isinstance(until, int) or isinstance(until, bool) or until < 0:
@@ -40,9 +42,9 @@ def _render_jobs(run_dir: Path, jobs: list[tuple[str, bool, Path]],
                  size: tuple[int, int], until=None) -> list[Path]:
     """Render ``jobs`` [(view, cut, out_png)] of one run; one plotter serves all jobs
     with the same ``cut``, only the camera and scale bar change between them."""
-    result = load_result(run_dir)
+    result = read_result(run_dir, LAB_TESTS, geometry=True)
     geometry = geometry_of(result, run_dir / "result.json")
-    cracks = load_cracks(run_dir)
+    cracks = read_cracks(run_dir)
     last, suffix = until_step(run_dir, result, until)
     if last is not None:
         cracks = cracks.select(cracks.step <= last)
@@ -98,11 +100,11 @@ def render_crack_views(run_dir: str | Path, out_dir: str | Path | None = None,
     ``render_crack_map``) ``crack_<view>_peak.png`` / ``crack_<view>_step<N>.png``.
     Returns the PNG paths in ``views`` order."""
     run_dir = require_run_dir(run_dir)
-    size = views.check_size(size)
-    bad = [v for v in views if v not in views.VIEWS]
+    size = check_size(size)                  # (the argument ``views`` hides the module here)
+    bad = [v for v in views if v not in VIEWS]
     if bad or not views:
         raise RenderArgumentError(
-            f"unknown view(s) {', '.join(bad) or '(none given)'}; choose from {', '.join(views.VIEWS)}")
+            f"unknown view(s) {', '.join(bad) or '(none given)'}; choose from {', '.join(VIEWS)}")
     out_dir = Path(out_dir) if out_dir is not None else run_dir
     tag = "" if until is None else "_peak" if until == "peak" else f"_step{until}"
     jobs = [(v, v == "cut", out_dir / f"crack_{v}{tag}.png") for v in dict.fromkeys(views)]

@@ -1,30 +1,24 @@
 """Errors the render layer raises on purpose.
 
-Every error a user can cause by pointing ``render`` at a bad run directory names the
-file (and, where it helps, the column, key or row) that is wrong. They subclass the
-built-in ``FileNotFoundError`` / ``ValueError`` so that the main ``taichi-gcm`` CLI can
-map them to exit code 2 without importing anything from ``render``; catching
-``RenderInputError`` catches all of them.
+The errors of a bad run directory (``RunDirNotFoundError``, ``RunFileNotFoundError``,
+``RunFileError``) belong to the run directory's reader and live in ``taichi_gcm.errors``;
+they are re-exported here so that ``from taichi_gcm.render import RunFileError`` keeps
+working. The renderer's own errors (a bad argument, a missing optional dependency) are
+``RenderInputError``. All of them are ``taichi_gcm.errors.InputError`` (exit code 2 in the
+CLI) and subclass the built-in ``FileNotFoundError`` / ``ValueError`` / ``RuntimeError``.
 """
 
 from __future__ import annotations
 
+from taichi_gcm.errors import InputError, RunDirError, RunDirNotFoundError, RunFileError, RunFileNotFoundError
 
-class RenderInputError(Exception):
-    """Base of every bad-input error of the render layer (maps to exit code 2)."""
-
-
-class RunDirNotFoundError(RenderInputError, FileNotFoundError):
-    """The run directory does not exist or is not a directory."""
+__all__ = ["RenderInputError", "RenderArgumentError", "RenderDependencyError", "RunDirError",
+           "RunDirNotFoundError", "RunFileNotFoundError", "RunFileError"]
 
 
-class RunFileNotFoundError(RenderInputError, FileNotFoundError):
-    """A file the requested output needs is missing from the run directory."""
-
-
-class RunFileError(RenderInputError, ValueError):
-    """A run file exists but is garbled: bad JSON/CSV/NPZ, a missing column or key,
-    a wrong shape or an impossible value."""
+class RenderInputError(InputError):
+    """Base of the renderer's own bad-input errors (its arguments, its optional dependencies);
+    the run directory's errors are ``taichi_gcm.errors.RunDirError``."""
 
 
 class RenderArgumentError(RenderInputError, ValueError):

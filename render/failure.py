@@ -22,7 +22,7 @@ import numpy as np
 from taichi_gcm.labtests import LAB_TESTS
 
 from . import style, views
-from .run_io import geometry_of, load_cracks, load_history, load_result, require_run_dir
+from taichi_gcm.rundir.reader import geometry_of, read_cracks, read_history, read_result, require_run_dir
 
 STEP_CMAP = "viridis"
 """Colormap of the crack-formation step (dark: early, yellow: late)."""
@@ -55,9 +55,9 @@ def render_crack_steps(run_dir, out_png, view: str = "cut", size=(1200, 900)) ->
     ``view`` as in ``render.views.VIEWS`` ("cut" removes the y < 0 half). Returns the PNG."""
     run_dir = require_run_dir(run_dir)
     size = views.check_size(size)
-    result = load_result(run_dir)
+    result = read_result(run_dir, LAB_TESTS, geometry=True)
     geometry = geometry_of(result, run_dir / "result.json")
-    cracks = load_cracks(run_dir)
+    cracks = read_cracks(run_dir)
     if view == "cut":
         cracks = cracks.select(views.cut_mask(cracks, geometry))
     plotter = views.new_plotter(size)
@@ -108,7 +108,7 @@ def render_fracture_planes(run_dir, out_png, report: dict | None = None, which: 
     details=True)`` result (computed when None). Returns the PNG."""
     run_dir = require_run_dir(run_dir)
     size = views.check_size(size)
-    result = load_result(run_dir)
+    result = read_result(run_dir, LAB_TESTS, geometry=True)
     geometry = geometry_of(result, run_dir / "result.json")
     if report is None:
         from taichi_gcm.analysis import analyse_run
@@ -158,10 +158,10 @@ def render_failure_panel(run_dir, out_png, size=(500, 700), view: str = "cut") -
 
     run_dir = require_run_dir(run_dir)
     size = views.check_size(size)
-    result = load_result(run_dir)
+    result = read_result(run_dir, LAB_TESTS, geometry=True)
     geometry = geometry_of(result, run_dir / "result.json")
-    cracks = load_cracks(run_dir)
-    history = load_history(run_dir)
+    cracks = read_cracks(run_dir)
+    history = read_history(run_dir)
     cut = view == "cut"
     if cut:
         cracks = cracks.select(views.cut_mask(cracks, geometry))

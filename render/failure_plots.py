@@ -20,7 +20,8 @@ import numpy as np
 from taichi_gcm.analysis import bond_centres, energy_budget, shape_of
 
 from .plots import STRAIN_UNIT, _figure, _save
-from .run_io import load_cracks, load_history, load_particles, load_result
+from taichi_gcm.labtests import LAB_TESTS
+from taichi_gcm.rundir.reader import read_cracks, read_history, read_particles, read_result
 
 DAMAGE_CMAP = "inferno_r"
 
@@ -93,7 +94,8 @@ def damage_slices(centres: np.ndarray, n_points: int, crack_bond: np.ndarray, sh
 def plot_damage_slices(run_dir, out_png, report: dict | None = None, title: str = "") -> Path:
     """Damage (cracked fraction of bond points) on the three mid-plane slabs, at the peak (top
     row) and at the end (bottom row); cells about one particle diameter, slabs two thick."""
-    result, cracks, particles = load_result(run_dir), load_cracks(run_dir), load_particles(run_dir)
+    result = read_result(run_dir, LAB_TESTS, geometry=True)
+    cracks, particles = read_cracks(run_dir), read_particles(run_dir)
     shape = shape_of(result["geometry"])
     centres = bond_centres(particles["x_initial"], particles["r"], particles["bonds"])
     r_mean = float(np.mean(particles["r"]))
@@ -175,7 +177,7 @@ def plot_failure(run_dir, out_dir, report: dict) -> list[Path]:
     from taichi_gcm.render.views import run_title
 
     out_dir = Path(out_dir)
-    result, history = load_result(run_dir), load_history(run_dir)
+    result, history = read_result(run_dir, LAB_TESTS, geometry=True), read_history(run_dir)
     title = run_title(result)
     radius = shape_of(result["geometry"]).radius
     return [plot_failure_curves(history, report, out_dir / "failure_curves.png", title, radius),

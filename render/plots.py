@@ -25,8 +25,10 @@ import numpy as np
 from taichi_gcm.labtests import LAB_TESTS
 
 from . import style
-from .errors import RenderArgumentError, RunFileError
-from .run_io import load_history, load_result, require_run_dir
+from taichi_gcm.errors import RunFileError
+from taichi_gcm.rundir.reader import read_history, read_result, require_run_dir
+
+from .errors import RenderArgumentError
 
 STRAIN_UNIT = 1e-3
 """Strain axes are in units of 10^-3."""
@@ -74,7 +76,7 @@ def draw_stress_strain(ax, history: Mapping[str, np.ndarray], title: str = "") -
 def plot_stress_strain(history: Mapping[str, np.ndarray], out_png: str | Path, title: str = "") -> Path:
     """Stress-strain curves to ``out_png``.
 
-    history: ``run_io.load_history`` columns, (S,) arrays (strains [-], stress [MPa]).
+    history: ``rundir.reader.read_history`` columns, (S,) arrays (strains [-], stress [MPa]).
     Returns the PNG path.
     """
     fig = _figure()
@@ -186,7 +188,7 @@ def envelope_points(run_dirs: Sequence[str | Path]) -> np.ndarray:
     uniaxial/triaxial run in ``run_dirs`` (sorted by confinement)."""
     pts = []
     for run_dir in run_dirs:
-        result = load_result(run_dir)
+        result = read_result(run_dir, LAB_TESTS, geometry=True)
         if not LAB_TESTS[result["test"]].envelope:
             continue
         try:
@@ -242,8 +244,8 @@ def plot_run(run_dir: str | Path, out_dir: str | Path | None = None) -> list[Pat
     """
     run_dir = require_run_dir(run_dir)
     out_dir = Path(out_dir) if out_dir is not None else run_dir
-    result = load_result(run_dir)
-    history = load_history(run_dir)
+    result = read_result(run_dir, LAB_TESTS, geometry=True)
+    history = read_history(run_dir)
     title = _title(result)
     if LAB_TESTS[result["test"]].plot == "load_displacement":
         sigma_t = result.get("sigma_t_MPa")

@@ -13,7 +13,7 @@ TENSION_RGB = (220, 30, 30)
 SHEAR_RGB = (30, 90, 220)
 """Shear (mode-II) cracks: blue."""
 MODE_RGB = {"tension": TENSION_RGB, "shear": SHEAR_RGB}
-"""Crack mode name -> RGB, in the order of ``run_io.CRACK_MODES``."""
+"""Crack mode name -> RGB, in the order of ``rundir.formats.CRACK_MODES``."""
 
 BACKGROUND_RGB = (255, 255, 255)
 """Image background: white."""

@@ -28,7 +28,8 @@ from taichi_gcm.labtests import LAB_TESTS
 from . import style
 from .errors import RenderArgumentError
 from .meshes import circle_points, disc_polygons
-from .run_io import CRACK_MODES, Cracks, Geometry
+from taichi_gcm.rundir.formats import CRACK_MODES
+from taichi_gcm.rundir.reader import Cracks, Geometry
 
 if TYPE_CHECKING:  # pragma: no cover
     import pyvista
@@ -125,7 +126,7 @@ def crack_disc_mesh(cracks: Cracks, sides: int = style.DISC_SIDES) -> "pyvista.P
     Each disc lies on its bond plane (normal ``cracks.normal``) with radius ``cracks.disc_radius`` (the point's share of the bond area).
     """
     pv = pyvista_offscreen()
-    points, faces = disc_polygons(cracks.position, cracks.normal, cracks.disc_radius, sides)
+    points, faces = disc_polygons(cracks.position, cracks.unit_normal, cracks.disc_radius, sides)
     mesh = pv.PolyData(points, faces)
     mesh.cell_data["mode"] = cracks.mode
     return mesh

@@ -37,8 +37,9 @@ from taichi_gcm.engine.schema import POINT_CRACKED
 
 from . import views
 from .meshes import segment_lines, square_quads
-from .run_io import (
-    Cracks, final_step, geometry_of, list_snapshots, load_cracks, load_particles, load_result, load_snapshot,
+from taichi_gcm.labtests import LAB_TESTS
+from taichi_gcm.rundir.reader import (
+    Cracks, final_step, geometry_of, list_snapshots, read_cracks, read_particles, read_result, read_snapshot,
     require_run_dir,
 )
 
@@ -119,7 +120,7 @@ def crack_points(cracks: Cracks, step: int):
     cloud.point_data["bond"] = upto.bond.astype(np.int64)
     cloud.point_data["rb"] = upto.rb.astype(float)
     if len(upto):                                    # pyvista refuses an empty (0, 3) array
-        cloud.point_data["normal"] = np.asarray(upto.normal, dtype=float)
+        cloud.point_data["normal"] = np.asarray(upto.unit_normal, dtype=float)
     return cloud
 
 
@@ -143,19 +144,19 @@ def write_vtk(run_dir: str | Path, out_dir: str | Path | None = None) -> Path:
     run_dir = require_run_dir(run_dir)
     out_dir = Path(out_dir) if out_dir is not None else run_dir / "vtk"
     out_dir.mkdir(parents=True, exist_ok=True)
-    result = load_result(run_dir)
+    result = read_result(run_dir, LAB_TESTS, geometry=True)
     geometry = geometry_of(result, run_dir / "result.json")
-    final = load_particles(run_dir)
+    final = read_particles(run_dir)
     x_initial, bonds = final["x_initial"], final["bonds"]
     last = final_step(result)
-    cracks = load_cracks(run_dir)
+    cracks = read_cracks(run_dir)
 
     states: list[tuple[int, dict | Path]] = [(s, p) for s, p in list_snapshots(run_dir) if s != last]
     states.append((last, final))
     entries = []
     for step, state in sorted(states, key=lambda item: item[0]):
         if isinstance(state, Path):
-            state = load_snapshot(state, n_bonds=bonds.shape[0], n_particles=x_initial.shape[0])
+            state = read_snapshot(state, n_bonds=bonds.shape[0], n_particles=x_initial.shape[0])
         meshes = dict(state_meshes(state, x_initial, bonds, geometry), cracks=crack_points(cracks, step))
         for part, (name, mesh) in enumerate(meshes.items()):
             file_name = f"{name}_{step:08d}.vtp"

@@ -19,8 +19,6 @@ calls that run something.
 """
 from __future__ import annotations
 
-import csv
-import json
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 
@@ -175,9 +173,9 @@ class LabResult:
         """The stress-strain PNG (axial, lateral, volumetric strain; peak marked) to
         ``out_png`` (default run_dir/stress_strain.png)."""
         from taichi_gcm.render import plot_stress_strain
-        from taichi_gcm.render.run_io import load_history
+        from taichi_gcm.rundir.reader import read_history
         out_png = self.run_dir / "stress_strain.png" if out_png is None else Path(out_png)
-        return plot_stress_strain(load_history(self.run_dir), out_png,
+        return plot_stress_strain(read_history(self.run_dir), out_png,
                                   title=f"{self.test} {self.params} on {self.assembly}")
 
     def write_vtk(self, out_dir=None) -> Path:
@@ -197,24 +195,12 @@ class LabResult:
                 f"({self.status})")
 
 
-def load_history(path) -> dict:
-    """``history.csv`` as a dict of (S,) arrays keyed by its header's columns."""
-    path = Path(path)
-    try:
-        with open(path, newline="") as fh:
-            rows = list(csv.reader(fh))
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read the history ({exc})") from None
-    if not rows:
-        raise InputError(f"{path}: empty history file (no header)")
-    header, body = rows[0], [r for r in rows[1:] if r]
-    if any(len(r) != len(header) for r in body):
-        raise InputError(f"{path}: a row has a different number of columns than the header")
-    try:
-        return {name: np.array([r[i] for r in body], dtype=np.int64 if name in _INT_COLUMNS else np.float64)
-                for i, name in enumerate(header)}
-    except ValueError as exc:
-        raise InputError(f"{path}: unreadable history row ({exc})") from None
+def load_history(run_dir) -> dict:
+    """``history.csv`` of ``run_dir`` as a dict of (S,) arrays keyed by its header's columns
+    (``rundir.reader.read_history``), the whole-number columns as int64."""
+    from taichi_gcm.rundir.reader import read_history
+    return {name: values.astype(np.int64) if name in _INT_COLUMNS else values
+            for name, values in read_history(run_dir).items()}
 
 
 def load_result(run_dir) -> LabResult:
@@ -223,18 +209,13 @@ def load_result(run_dir) -> LabResult:
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
         raise InputError(f"{run_dir}: no such run directory")
-    path = run_dir / "result.json"
-    if not path.is_file():
+    from taichi_gcm.rundir.reader import read_result
+    if not (run_dir / "result.json").is_file():
         why = ("the run was interrupted (INTERRUPTED.txt)" if (run_dir / "INTERRUPTED.txt").exists()
                else "the run has not finished, or this is no run directory")
         raise InputError(f"{run_dir}: no result.json: {why}")
-    try:
-        result = json.loads(path.read_text())
-    except (OSError, ValueError) as exc:
-        raise InputError(f"{path}: not a readable JSON result ({exc})") from None
-    if not isinstance(result, dict) or "test" not in result:
-        raise InputError(f"{path}: not a taichi-gcm result (no 'test')")
-    history = load_history(run_dir / "history.csv")
+    result = read_result(run_dir)
+    history = load_history(run_dir)
 
     def get(key, kind=float):
         value = result.get(key)

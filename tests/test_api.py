@@ -87,14 +87,14 @@ def test_lab_result_fields_are_result_json(short_runs):
 
 
 def test_snapshots_are_the_states_of_the_history(short_runs):
-    from taichi_gcm.render.run_io import load_particles, load_snapshot
+    from taichi_gcm.rundir.reader import read_particles, read_snapshot
     res, api_dir, _ = short_runs
-    final = load_particles(api_dir)
-    snap = load_snapshot(api_dir / "snapshots" / "step_00000300.npz", n_bonds=final["bonds"].shape[0],
+    final = read_particles(api_dir)
+    snap = read_snapshot(api_dir / "snapshots" / "step_00000300.npz", n_bonds=final["bonds"].shape[0],
                          n_particles=final["x"].shape[0])
     for key in ("x", "v", "w", "point_state", "wall_point"):     # the last snapshot is the final state
         np.testing.assert_array_equal(snap[key], final[key])
-    first = load_snapshot(api_dir / "snapshots" / "step_00000000.npz")
+    first = read_snapshot(api_dir / "snapshots" / "step_00000000.npz")
     np.testing.assert_array_equal(first["x"], final["x_initial"])
     assert not np.array_equal(first["wall_point"], final["wall_point"])     # the platen moved
 

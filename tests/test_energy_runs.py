@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from taichi_gcm.analysis import read_history
+from taichi_gcm.rundir.reader import read_history
 from taichi_gcm.cli import main
 from taichi_gcm.rundir.formats import ENERGY_COLUMNS, ENERGY_TERMS
 
@@ -28,7 +28,7 @@ def test_energy_file_and_result(run):
     assert e.dtype.names == ENERGY_COLUMNS
     assert set(res["energy"]["terms_J"]) == set(ENERGY_TERMS)
     assert res["energy"]["terms_J"]["boundary_work"] == pytest.approx(e["boundary_work_J"][-1], rel=1e-9)
-    h = read_history(run / "history.csv")
+    h = read_history(run)
     ipk = int(np.argmax(h["axial_stress_MPa"]))
     late = e["boundary_work_J"] > 0.01 * e["boundary_work_J"][-1]
     # closed to the peak (docs/engine.md: the brittle crack's undone half step grows it after)
@@ -40,7 +40,7 @@ def test_energy_file_and_result(run):
 
 
 def test_adaptive_loading_is_fast_only_before_the_first_crack(run):
-    h = read_history(run / "history.csv")
+    h = read_history(run)
     res = json.loads((run / "result.json").read_text())
     cracks = h["cracks_tension"] + h["cracks_shear"]
     first = int(np.argmax(cracks > 0))

@@ -352,10 +352,10 @@ def test_vtk_files_load_back_with_arrays_and_counts(runs, tmp_path):
     import pyvista as pv
 
     from taichi_gcm.render import write_vtk
-    from taichi_gcm.render.run_io import load_particles, load_snapshot
+    from taichi_gcm.rundir.reader import read_particles, read_snapshot
 
     pvd = write_vtk(runs["fractured"], tmp_path / "vtk")
-    final = load_particles(runs["fractured"])
+    final = read_particles(runs["fractured"])
     n, m, w = final["x"].shape[0], final["bonds"].shape[0], final["wall_kind"].shape[0]
 
     particles = pv.read(tmp_path / "vtk" / "particles_00005000.vtp")
@@ -375,7 +375,7 @@ def test_vtk_files_load_back_with_arrays_and_counts(runs, tmp_path):
     assert walls.n_cells == w
     np.testing.assert_array_equal(walls.cell_data["wall_kind"], final["wall_kind"])
 
-    snap = load_snapshot(runs["fractured"] / "snapshots" / "step_00001000.npz")
+    snap = read_snapshot(runs["fractured"] / "snapshots" / "step_00001000.npz")
     early = pv.read(tmp_path / "vtk" / "bonds_00001000.vtp")
     assert early.cell_data["n_cracked"].sum() == np.count_nonzero(snap["point_state"])
     assert early.cell_data["n_cracked"].sum() < bonds.cell_data["n_cracked"].sum()
@@ -386,10 +386,10 @@ def test_vtk_crack_points_are_the_cracks_logged_up_to_each_state(runs, tmp_path)
     import pyvista as pv
 
     from taichi_gcm.render import write_vtk
-    from taichi_gcm.render.run_io import load_cracks
+    from taichi_gcm.rundir.reader import read_cracks
 
     write_vtk(runs["fractured"], tmp_path / "vtk")
-    cracks = load_cracks(runs["fractured"])
+    cracks = read_cracks(runs["fractured"])
     counts = []
     for step in (1000, 3000, 5000):
         cloud = pv.read(tmp_path / "vtk" / f"cracks_{step:08d}.vtp")
@@ -528,9 +528,9 @@ def test_cli_bad_input_raises_errors_for_exit_code_2(tmp_path, runs):
 
 
 def test_crack_discs_have_their_points_share_of_the_bond_area(tmp_path):
-    from taichi_gcm.render.run_io import load_cracks
+    from taichi_gcm.rundir.reader import read_cracks
     run = make_run(tmp_path / "run", tension=20, rb=1e-3)
-    cracks = load_cracks(run)
+    cracks = read_cracks(run)
     assert np.allclose(cracks.rb, 1e-3 * np.sqrt(P), rtol=1e-5)
     assert np.allclose(P * np.pi * cracks.disc_radius ** 2, np.pi * cracks.rb ** 2, rtol=1e-5)
     assert len(cracks.select(cracks.mode == 0)) == 20 and cracks.select(cracks.mode == 0).disc_scale == cracks.disc_scale
@@ -539,14 +539,15 @@ def test_crack_discs_have_their_points_share_of_the_bond_area(tmp_path):
 def test_crack_map_until_the_peak_draws_only_the_cracks_formed_by_then(runs, tmp_path):
     from taichi_gcm.render import TENSION_RGB, render_crack_map
     from taichi_gcm.render.errors import RenderArgumentError
-    from taichi_gcm.render.run_io import load_cracks, load_history, peak_step
+    from taichi_gcm.labtests import LAB_TESTS
+    from taichi_gcm.rundir.reader import read_cracks, read_history, peak_step
 
     run = runs["fractured"]
-    hist = load_history(run)
-    peak = peak_step(run)
+    hist = read_history(run)
+    peak = peak_step(run, LAB_TESTS["uniaxial"].curve)
     assert hist["axial_stress_MPa"][hist["step"] == peak][0] == hist["axial_stress_MPa"].max()
     assert 0 < peak < hist["step"].max()                              # the synthetic run peaks at 83%
-    cracks = load_cracks(run)
+    cracks = read_cracks(run)
     assert 0 < np.count_nonzero(cracks.step <= peak) < len(cracks)
     size = (480, 480)
     pixels = {until: count_color(read_png(render_crack_map(run, tmp_path / f"{until}.png", view="front",

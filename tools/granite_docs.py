@@ -17,11 +17,11 @@ import json
 import math
 from pathlib import Path
 
-from taichi_gcm.analysis.envelope import run_dirs
 from taichi_gcm.labtests import UNIAXIAL
 from taichi_gcm.runner.request import RunRequest
+from taichi_gcm.rundir.reader import finished_runs as run_dirs, read_result
 from taichi_gcm.rundir.writer import write_json
-from taichi_gcm.studies.campaign import COLUMNS, PAPER_TABLE2, ROCK, CampaignSettings, summarise
+from taichi_gcm.studies.campaign import COLUMNS, PAPER_TABLE2, RESULT_KEYS, ROCK, CampaignSettings, summarise
 
 FIELDS = (*COLUMNS, "sigma_ci_over_qu")
 # issue 17's goal on the paper's coarse specimen
@@ -33,7 +33,7 @@ def sets_table(paths) -> dict:
     """Per set: the campaign row of its runs, sigma_ci / q_u, and every run with its command."""
     found = {}
     for d in run_dirs(paths):
-        r = json.loads((d / "result.json").read_text())
+        r = read_result(d, keys=(*RESULT_KEYS, "provenance", "crack_analysis"))
         found[(r["params"], r["test"], r["confinement_MPa"])] = (d, r)
     dirs, results = [d for d, _ in found.values()], [r for _, r in found.values()]
     names = tuple(sorted({r["params"] for r in results}))

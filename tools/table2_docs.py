@@ -15,20 +15,17 @@ markdown tables; writes docs/table2.json.
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
-from taichi_gcm.studies.campaign import CampaignSettings, format_markdown, summarise
+from taichi_gcm.studies.campaign import RESULT_KEYS, CampaignSettings, format_markdown, summarise
 from taichi_gcm.runner.request import RunRequest
+from taichi_gcm.rundir.reader import finished_runs, read_result
 from taichi_gcm.rundir.writer import write_json
 
 
-def run_dirs(paths: list[str]) -> list[str]:
+def run_dirs(paths: list[str]) -> list[Path]:
     """Finished run directories among ``paths`` (a campaign directory stands for its runs)."""
-    out = []
-    for p in map(Path, paths):
-        out += [str(p)] if (p / "result.json").is_file() else sorted(str(r.parent) for r in p.glob("*/result.json"))
-    return out
+    return finished_runs(paths)
 
 
 def run_name(d) -> str:
@@ -40,7 +37,7 @@ def run_name(d) -> str:
 def table_from_runs(dirs: list[str]) -> dict:
     latest = {}
     for d in run_dirs(dirs):
-        r = json.loads((Path(d) / "result.json").read_text())
+        r = read_result(d, keys=RESULT_KEYS)
         latest[(r["params"], r["test"], r["confinement_MPa"])] = (d, r)
     dirs, results = [d for d, _ in latest.values()], [r for _, r in latest.values()]
     names = sorted({r["params"] for r in results})

@@ -9,7 +9,6 @@ strain or step cap while still hardening has no peak and stays out of every fit 
 """
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
@@ -17,6 +16,7 @@ import numpy as np
 
 from taichi_gcm.errors import InputError
 from taichi_gcm.labtests.measure import mohr_coulomb, secant_friction_angles
+from taichi_gcm.rundir.reader import finished_runs, read_result
 
 SAME = ("params", "layout", "cracked_contact")     # one material: these must agree (and the cylinders' assembly)
 CONVEX_DEG = 3.0          # interval angles growing by more than this: a convex envelope (issue 17)
@@ -25,30 +25,15 @@ CONVEX_DEG = 3.0          # interval angles growing by more than this: a convex 
 def run_dirs(paths) -> list[Path]:
     """Finished run directories among ``paths``: a run directory (it holds result.json) or a
     directory of runs (a `table2` or `study` output: every ``*/result.json`` in it)."""
-    out = []
-    for p in map(Path, paths):
-        if (p / "result.json").is_file():
-            out.append(p)
-        elif p.is_dir():
-            found = sorted(r.parent for r in p.glob("*/result.json"))
-            if not found:
-                raise InputError(f"{p}: neither a run directory (no result.json) nor a directory of finished runs")
-            out += found
-        else:
-            raise InputError(f"{p}: no such run directory")
-    return out
+    return finished_runs(paths)
 
 
 def read_results(dirs) -> list[dict]:
+    """The result.json of each run directory (``rundir.reader.read_result``: a lab-test result
+    with a peak), with ``"_dir"`` its directory."""
     rows = []
     for d in dirs:
-        path = Path(d) / "result.json"
-        try:
-            res = json.loads(path.read_text())
-        except (OSError, json.JSONDecodeError) as exc:
-            raise InputError(f"{path}: not a readable result.json ({exc})") from None
-        if not isinstance(res, dict) or "test" not in res or "peak_MPa" not in res:
-            raise InputError(f"{path}: not a lab-test result (no 'test' or 'peak_MPa')")
+        res = read_result(d, keys=("peak_MPa",))
         res["_dir"] = str(d)
         rows.append(res)
     return rows

@@ -10,12 +10,12 @@ from pathlib import Path
 import numpy as np
 
 from taichi_gcm.labtests import lab_test
+from taichi_gcm.rundir.reader import read_run
 
 from taichi_gcm.analysis import bonds as B
 from taichi_gcm.analysis.events import event_catalogue, fit_size_distribution
 from taichi_gcm.analysis.orientation import orientation_statistics
 from taichi_gcm.analysis.planes import macro_fractures
-from taichi_gcm.analysis.runfiles import load_run
 from taichi_gcm.analysis.shape import LOAD_AXIS, Shape, shape_of
 from taichi_gcm.analysis.thresholds import energy_budget, stress_thresholds
 
@@ -31,8 +31,8 @@ bonds) each; the surface layer surface_radii radii deep; b-value fits on >= min_
 
 
 def _arrays(cracks) -> dict:
-    """The crack log as a dict of arrays, from a dict (``runfiles.read_cracks``) or an object
-    with those attributes (``taichi_gcm.render.run_io.Cracks``)."""
+    """The crack log as a dict of arrays, from a dict (``rundir.writer.crack_log``) or an object
+    with those attributes (``taichi_gcm.rundir.reader.Cracks``, read from cracks.csv)."""
     get = cracks.get if isinstance(cracks, dict) else (lambda k: getattr(cracks, k))
     return {k: np.asarray(get(k)) for k in CRACK_FIELDS}
 
@@ -87,7 +87,7 @@ def crack_analytics(cracks, history: dict, geometry, n_bonds: int, n_points: int
                     particle_radius: float | None = None, details: bool = False, **options) -> dict:
     """The failure process of one run, as a plain dict of sections.
 
-    cracks: the crack log (``runfiles.read_cracks`` dict or ``render.run_io.Cracks``);
+    cracks: the crack log (``rundir.writer.crack_log`` dict or ``rundir.reader.Cracks``);
     history: ``history.csv`` columns, (S,) arrays; geometry: result.json's ``geometry`` (or a
     ``Shape``); n_bonds M, n_points P per bond; test: its kind (the peak is the maximum of its
     ``LabTest.curve``); friction_angle: phi [deg] for the Mohr-Coulomb plane angle;
@@ -157,7 +157,7 @@ def analyse_run(run_dir: str | Path, friction_angle: float | None = None, detail
                 **options) -> dict:
     """``crack_analytics`` of a finished run directory (result.json, history.csv, cracks.csv,
     particles.npz): bond centres and the mean particle radius from particles.npz."""
-    run = load_run(run_dir)
+    run = read_run(run_dir)
     res, p = run["result"], run["particles"]
     centres = B.bond_centres(p["x_initial"], p["r"], p["bonds"])
     return crack_analytics(run["cracks"], run["history"], res["geometry"], int(p["bonds"].shape[0]),

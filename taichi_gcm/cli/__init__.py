@@ -232,10 +232,9 @@ def _render(argv) -> int:
     except ImportError as exc:                               # pragma: no cover
         print(f"taichi-gcm: error: the render layer is not installed ({exc})", file=sys.stderr)
         return EXIT_FAIL
-    from taichi_gcm.render.errors import RenderInputError
     try:
         return render_main(argv)
-    except RenderInputError as exc:                          # bad input: one line, exit 2, as for the rest
+    except InputError as exc:                          # bad input: one line, exit 2, as for the rest
         print(f"taichi-gcm render: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
 

@@ -10,8 +10,9 @@ Outputs go to ``--out`` (default RUN_DIR): ``crack_<view>.png``, ``stress_strain
 or ``load_displacement.png``, ``crack_counts.png``, ``crack_growth.gif`` (and
 ``crack_growth.mp4`` when imageio-ffmpeg is installed), ``vtk/crack_growth.pvd``.
 
-Bad input raises a ``render.errors.RenderInputError`` (a ``FileNotFoundError`` or
-``ValueError``) naming the file or argument; the main CLI maps it to exit code 2. Every
+Bad input raises an ``InputError`` (a bad run directory: ``taichi_gcm.errors.RunDirError``, from
+the run directory's reader; a bad argument: ``render.errors.RenderInputError``; each also a
+``FileNotFoundError`` or ``ValueError``) naming the file or argument; the main CLI maps it to exit code 2. Every
 argument and every run file the requested outputs read is checked, and ``--out`` too,
 before anything is drawn or any directory made. Argparse lives here and nowhere else in
 ``render``.
@@ -23,8 +24,9 @@ import argparse
 from pathlib import Path
 
 from taichi_gcm.render.errors import RenderArgumentError
-from taichi_gcm.render.run_io import (list_snapshots, load_cracks, load_history, load_particles, load_result, load_snapshot,
-                     require_run_dir)
+from taichi_gcm.labtests import LAB_TESTS
+from taichi_gcm.rundir.reader import (list_snapshots, read_cracks, read_history, read_particles, read_result, read_snapshot,
+                                      require_run_dir)
 from taichi_gcm.render.views import VIEWS
 
 SIZE_PX = (16, 8192)          # each side of an image, px
@@ -77,17 +79,17 @@ def check_out_dir(out_dir) -> Path:
 
 
 def check_run_files(run_dir: Path, views, plots: bool, animate: bool, vtk: bool, until) -> None:
-    """Read and check every run file the requested outputs need (a RenderInputError
+    """Read and check every run file the requested outputs need (a RunDirError
     naming the file otherwise), so nothing is drawn from a run that cannot be drawn."""
-    load_result(run_dir)
+    read_result(run_dir, LAB_TESTS, geometry=True)
     if views or animate:
-        load_cracks(run_dir)
+        read_cracks(run_dir)
     if plots or animate or (views and until == "peak"):
-        load_history(run_dir)
+        read_history(run_dir)
     if vtk:
-        final = load_particles(run_dir)
+        final = read_particles(run_dir)
         for _, path in list_snapshots(run_dir):
-            load_snapshot(path, n_bonds=final["bonds"].shape[0], n_particles=final["x"].shape[0])
+            read_snapshot(path, n_bonds=final["bonds"].shape[0], n_particles=final["x"].shape[0])
 
 
 def parse_views(text: str) -> list[str]:
@@ -140,7 +142,7 @@ def main(argv: list[str]) -> int:
         views, args.plots = list(VIEWS), True
     check_run_files(run_dir, views, args.plots, args.animate, args.vtk, until)
     if args.failure:                      # the crack analytics read cracks, history and particles
-        load_cracks(run_dir), load_history(run_dir), load_particles(run_dir)
+        read_cracks(run_dir), read_history(run_dir), read_particles(run_dir)
     out_dir = check_out_dir(args.out if args.out is not None else run_dir)
 
     from taichi_gcm.render.animate import animate_cracks, mp4_available

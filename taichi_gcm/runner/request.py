@@ -294,16 +294,18 @@ def study_bound(scene, load: LoadSettings, assembly_name: str | None) -> dict:
 
 
 def check_resume_dir(run_dir) -> Path:
-    """A run directory that can be resumed: it exists, has not finished, has checkpoints."""
-    from taichi_gcm.rundir.checkpoint import CKPT_DIR, checkpoint_files
+    """A run directory that can be resumed: it exists, has not finished, has checkpoints
+    (``rundir.reader.list_checkpoints``)."""
+    from taichi_gcm.rundir.formats import CHECKPOINT_DIR
+    from taichi_gcm.rundir.reader import RESULT_FILE, list_checkpoints
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
         raise InputError(f"{run_dir}: no such run directory")
-    if (run_dir / "result.json").exists():
+    if (run_dir / RESULT_FILE).exists():
         raise InputError(f"{run_dir}: the run has finished (result.json exists); nothing to resume")
-    if not checkpoint_files(run_dir / CKPT_DIR):
-        raise InputError(f"{run_dir}: no checkpoints in {run_dir / CKPT_DIR} (start runs with --checkpoint-every N "
-                         "to be able to resume them)")
+    if not list_checkpoints(run_dir):
+        raise InputError(f"{run_dir}: no checkpoints in {run_dir / CHECKPOINT_DIR} (start runs with "
+                         "--checkpoint-every N to be able to resume them)")
     return run_dir
 
 

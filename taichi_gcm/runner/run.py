@@ -139,8 +139,8 @@ def _run_lab_test(scene: LabScene, load: LoadSettings = LoadSettings(), out_dir=
     if status != "interrupted" and history.rows:
         # from the files when there are files, so that analyse_run(out) gives the same numbers
         if out is not None:
-            from taichi_gcm.analysis import read_cracks, read_history
-            log, columns = read_cracks(out / "cracks.csv"), read_history(out / "history.csv")
+            from taichi_gcm.rundir.reader import read_cracks, read_history
+            log, columns = read_cracks(out), read_history(out)
         else:
             log, columns = crack_log(cracks, bond_radius), history.columns()
         result["crack_analysis"] = crack_analysis(scene, log, columns, scene.model.host["x0"])

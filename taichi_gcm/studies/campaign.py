@@ -7,7 +7,6 @@ made (or taken from the cache) once in the calling process before any run starts
 """
 from __future__ import annotations
 
-import json
 import math
 import os
 import time
@@ -17,12 +16,13 @@ from multiprocessing import get_context
 from pathlib import Path
 
 from taichi_gcm.engine.schema import DEFAULT_CRACKED_CONTACT
-from taichi_gcm.errors import GcmError, InputError
+from taichi_gcm.errors import GcmError, InputError, RunDirError
 from taichi_gcm.labtests import BRAZILIAN, TRIAXIAL, UNIAXIAL, lab_test, peak_reached
 from taichi_gcm.runner.request import RunRequest, default_assembly, load_assembly, resolve_material
 from taichi_gcm.labtests.measure import mohr_coulomb, secant_friction_angles
 from taichi_gcm.rundir.provenance import call_repr, command
 from taichi_gcm.rundir.lock import check_campaign_dir, locked, stale_results
+from taichi_gcm.rundir.reader import read_result
 from taichi_gcm.rundir.writer import atomic_write, write_json
 
 # the paper's Table 2 and the rock (SPEC §6)
@@ -34,6 +34,9 @@ PAPER_TABLE2 = {
 }
 ROCK = dict(E_GPa=69.0, nu=0.26, qu_MPa=200.0, phi_deg=59.0, c_MPa=30.0, sigma_t_MPa=9.3, qu_over_sigma_t=21.5)
 COLUMNS = ("E_GPa", "nu", "qu_MPa", "phi_deg", "c_MPa", "sigma_t_MPa", "qu_over_sigma_t")
+# the keys of a run's result.json that gathering finished runs into a table reads (tools/table2_docs.py)
+RESULT_KEYS = ("params", "assembly", "confinement_MPa", "layout", "rate_m_per_step", "peak_MPa", "steps", "wall_s",
+               "status")
 DEFAULT_CONFINEMENTS = (5.0, 10.0, 20.0, 40.0)
 
 
@@ -216,10 +219,9 @@ def finished_result(req: RunRequest, run_dir) -> dict | None:
     from taichi_gcm.labtests import lab_test
     from taichi_gcm.labtests.loading import LoadSettings
     load = LoadSettings(rate=req.rate, max_strain=req.max_strain, rate_control=req.rate_control)
-    path = Path(run_dir) / "result.json"
     try:
-        res = json.loads(path.read_text())
-    except (OSError, ValueError):
+        res = read_result(run_dir)
+    except RunDirError:                                  # none, or unreadable: run it again
         return None
     try:
         material = resolve_material(req.params)          # the rate defaults depend on its law
