@@ -145,7 +145,7 @@ HEADER = ",".join(HISTORY_COLUMNS)
      r"\(line 30\)", RunFileError),
     ("history.csv", lambda t: "", "history.csv: the file is empty", RunFileError),
     ("cracks.csv", lambda t: t.replace(",tension,", ",crushing,", 1), r"cracks.csv: mode must be tension or shear, "
-     r"got 'crushing' \(line 2\)", RunFileError),
+     r"got 'crushing' \(row 2\)", RunFileError),
     ("cracks.csv", lambda t: t.replace("nx,", "n_x,", 1), r"cracks.csv: header lacks column\(s\) nx", RunFileError),
     ("particles.npz", lambda t: None, "particles.npz: missing", RunFileNotFoundError),
 ])

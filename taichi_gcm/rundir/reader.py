@@ -315,13 +315,13 @@ def read_cracks(run_dir: str | Path) -> Cracks:
         mode[mode_text == name] = i
     if np.any(mode < 0):
         row = int(np.argmax(mode < 0))
-        raise RunFileError(f"{path}: mode must be tension or shear, got {str(mode_text[row])!r} (line {row + 2})")
+        raise RunFileError(f"{path}: mode must be tension or shear, got {str(mode_text[row])!r} (row {row + 2})")
     normal = np.stack([table["nx"], table["ny"], table["nz"]], axis=1)
     norm = np.linalg.norm(normal, axis=1)
     if np.any(norm < 1e-12):
-        raise RunFileError(f"{path}: a crack has a zero normal (line {int(np.argmin(norm)) + 2})")
+        raise RunFileError(f"{path}: a crack has a zero normal (row {int(np.argmin(norm)) + 2})")
     if np.any(table["rb"] <= 0):
-        raise RunFileError(f"{path}: bond radius rb must be positive (line {int(np.argmin(table['rb'] > 0)) + 2})")
+        raise RunFileError(f"{path}: bond radius rb must be positive (row {int(np.argmin(table['rb'] > 0)) + 2})")
     step = table["step"].astype(np.int64)
     if np.any(np.diff(step) < 0):
         raise RunFileError(f"{path}: rows are not sorted by step")
