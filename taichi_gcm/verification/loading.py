@@ -3,7 +3,6 @@ and a platen at 100x the paper's rate (cube and lab uniaxial)."""
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 
@@ -60,9 +59,8 @@ def _lab_triaxial_200():
     sc = build_scene("triaxial", asm.x, asm.r, asm.edges, asm.geometry, A1)
     with tempfile.TemporaryDirectory() as tmp:
         run_lab_test(sc, LoadSettings(rate=1e-8, confinement=200e6, max_steps=3000), tmp)
-        import csv
-        with open(Path(tmp) / "history.csv") as fh:
-            conf = np.array([float(row["confinement_MPa"]) for row in csv.DictReader(fh)])
+        from taichi_gcm.rundir.reader import read_history
+        conf = read_history(tmp)["confinement_MPa"]
     err = float(np.abs(conf / 200.0 - 1.0).max())
     return _row("lab triaxial (tiny) 200 MPa: membrane confinement error during loading", err, 0.02, err < 0.02)
 
