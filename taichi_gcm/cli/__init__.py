@@ -234,7 +234,7 @@ def _render(argv) -> int:
         return EXIT_FAIL
     try:
         return render_main(argv)
-    except InputError as exc:                          # bad input: one line, exit 2, as for the rest
+    except InputError as exc:                                # bad input: one line, exit 2, as for the rest
         print(f"taichi-gcm render: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
 

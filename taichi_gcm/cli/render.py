@@ -12,8 +12,8 @@ or ``load_displacement.png``, ``crack_counts.png``, ``crack_growth.gif`` (and
 
 Bad input raises an ``InputError`` (a bad run directory: ``taichi_gcm.errors.RunDirError``, from
 the run directory's reader; a bad argument: ``render.errors.RenderInputError``; each also a
-``FileNotFoundError`` or ``ValueError``) naming the file or argument; the main CLI maps it to exit code 2. Every
-argument and every run file the requested outputs read is checked, and ``--out`` too,
+``FileNotFoundError`` or ``ValueError``) naming the file or argument; the main CLI maps it to
+exit code 2. Every argument and every run file the requested outputs read is checked, and ``--out`` too,
 before anything is drawn or any directory made. Argparse lives here and nowhere else in
 ``render``.
 """

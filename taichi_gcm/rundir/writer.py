@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from taichi_gcm.engine import schema as K
-from taichi_gcm.rundir.formats import CRACK_COLUMNS, CRACK_MODES, HISTORY_BASE_COLUMNS, HISTORY_COLUMNS, SNAPSHOT_DIR  # noqa: F401
+from taichi_gcm.rundir.formats import CRACK_COLUMNS, CRACK_MODES, HISTORY_BASE_COLUMNS, HISTORY_COLUMNS, SNAPSHOT_DIR
 
 MODE_NAMES = dict(zip((K.POINT_TENSION, K.POINT_SHEAR), CRACK_MODES))     # point state -> crack mode
 
@@ -157,8 +157,6 @@ def write_particles(path: Path, solver, wall_kind: np.ndarray) -> None:
     """``particles.npz``: the final state for rendering and ParaView output."""
     m = solver.model
     _write_npz(path, dict(x_initial=m.host["x0"], bonds=m.host["bonds"], **_state_arrays(solver, wall_kind)))
-
-
 
 
 class SnapshotWriter:
