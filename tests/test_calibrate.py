@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from taichi_gcm.labtests import UNIAXIAL, lab_test
 from taichi_gcm.materials import parameter_set
 from taichi_gcm.errors import InputError
 from taichi_gcm.studies import calibrate
@@ -228,8 +229,33 @@ def test_one_real_evaluation_on_tiny_is_reused(tmp_path, tiny, tiny_disc):
     assert sorted(p.name for p in d.iterdir() if p.is_dir()) == [f"{d.name}-brazilian", f"{d.name}-uniaxial"]
     res = json.loads((d / f"{d.name}-uniaxial" / "result.json").read_text())
     assert res["params"] == d.name and res["load_settings"]["stop_fraction"] == 0.9
-    assert np.isclose(res["rate_m_per_step"], s.rate)
+    assert np.isclose(res["rate_m_per_step"], UNIAXIAL.default_rate)        # GCM-A1's default, as table2
     (d / "eval.json").unlink()                                 # the runs are there: reused one by one
     again = calibrate.Evaluations(tmp_path, space, s.targets, ev, s.runs(), budget=1, log=lambda *_: None)
     row2 = again.batch([space.start()], "start")[0]
     assert row2["macros"]["runs_made"] == 0 and row2["macros"]["qu_MPa"] == row["macros"]["qu_MPa"]
+
+
+@pytest.mark.parametrize("base", ["GCM-S3", "GCM-A1"])
+def test_an_evaluation_runs_each_test_at_its_default_rate_as_table2(base):
+    """Every run of an evaluation at its test's default rate and rate control for the set, those
+    of table2's runs of it: the paper's rate, fixed, for the softening-law default base GCM-S3
+    (not measured inside the fast rate's bounds), the fast defaults for the brittle GCM-A1."""
+    from taichi_gcm.runner.request import check_request
+    from taichi_gcm.studies.calibrate_evals import plan_eval
+    from taichi_gcm.studies.campaign import CampaignSettings, plan
+    s = CalibrationSettings(base=base)
+    assert s.rate is None and s.brazilian_rate is None
+    table2 = {(r.test, r.confinement_MPa): check_request(r).load
+              for r in plan(CampaignSettings(sets=(base,), confinements_MPa=s.confinements_MPa, assembly=s.assembly,
+                                             disc=s.disc))}
+    runs = plan_eval(s, base, s.runs())[1]
+    assert len(runs) == s.runs_per_eval == len(table2)
+    for req in runs:
+        load, lab = check_request(req).load, lab_test(req.test)
+        assert (load.rate, load.rate_control) == (table2[req.test, req.confinement_MPa].rate,
+                                                  table2[req.test, req.confinement_MPa].rate_control)
+        if parameter_set(base).softening:
+            assert load.rate == lab.rate and load.rate_control == "fixed"
+        else:
+            assert load.rate == lab.default_rate and load.rate_control == lab.default_rate_control

@@ -29,8 +29,11 @@ def add_parser(sub, positive) -> None:
     cal.add_argument("--assembly", default=d.assembly, help="cylinder of every evaluation")
     cal.add_argument("--disc", default=d.disc, help="Brazilian disc of every evaluation")
     cal.add_argument("--confinements", default="10,40", help="triaxial confinements, MPa ('' for none)")
-    cal.add_argument("--rate", type=positive(float, "--rate"), default=d.rate)
-    cal.add_argument("--brazilian-rate", type=positive(float, "--brazilian-rate"), default=d.brazilian_rate)
+    cal.add_argument("--rate", type=positive(float, "--rate"), default=d.rate,
+                     help="platen speed of the cylinder tests, m per step (default: each test's default rate "
+                     "for the set, as table2: the paper's for a softening-law set)")
+    cal.add_argument("--brazilian-rate", type=positive(float, "--brazilian-rate"), default=d.brazilian_rate,
+                     help="platen speed of the Brazilian test, m per step (default: its default rate for the set)")
     cal.add_argument("--stop-fraction", type=float, default=d.stop_fraction, help="stop below this fraction of peak")
     cal.add_argument("--max-steps", type=positive(int, "--max-steps"), default=None, help="step cap per run")
     cal.add_argument("--layout", default=d.layout)
