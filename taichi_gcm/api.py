@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import csv
 import json
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -38,22 +38,25 @@ def default_run_dir(test: str, params: str) -> Path:
     return Path("runs") / f"{test}-{params}"
 
 
-def run_in_dir(request, out, *, arch: str = "cpu", threads: int | None = None, progress: bool = False,
-               checkpoint_every: int | None = None, snapshot_every: int | None = None,
-               overwrite: bool = False) -> dict:
-    """Check every input of ``request`` (a labtests.request.RunRequest) before Taichi or genesis,
+def run_in_dir(request, out, **run) -> dict:
+    """Check every input of ``request`` (a runner.request.RunRequest) before Taichi or genesis,
     initialise Taichi, run it into the run directory ``out``; return the result dict.
     The one implementation behind ``taichi-gcm run`` and ``run_test`` (crack maps are
-    drawn by the caller, ``write_crack_maps``). ``out`` holding an earlier run is
-    refused unless ``overwrite``; it is locked from here to the end of the run (rundir)."""
+    drawn by the caller, ``write_crack_maps``). ``run``: the settings that are not the
+    request's (labtests.settings: arch, threads, progress, checkpoint_every, snapshot_every,
+    overwrite; render, drawn by the caller, is recorded only), by name, defaults ``run_test``'s.
+    ``out`` holding an earlier run is refused unless ``overwrite``; it is locked from here to
+    the end of the run (rundir)."""
+    from taichi_gcm.labtests.settings import run_values
     from taichi_gcm.runner.request import check_run, run_request
     from taichi_gcm.rundir.lock import locked
-    checked = check_run(request, out, checkpoint_every, snapshot_every, overwrite)
+    v = run_values(run)
+    checked = check_run(request, out, v["checkpoint_every"], v["snapshot_every"], v["overwrite"])
     with locked(out, note=f"{request.test} run"):              # a second writer is refused before Taichi starts
         from taichi_gcm.engine.backend import init
-        init(arch=arch, threads=threads)
-        return run_request(request, out, progress=progress, checkpoint_every=checkpoint_every,
-                           snapshot_every=snapshot_every, overwrite=overwrite, checked=checked)
+        init(arch=v["arch"], threads=v["threads"])
+        return run_request(request, out, progress=v["progress"], checkpoint_every=v["checkpoint_every"],
+                           snapshot_every=v["snapshot_every"], overwrite=v["overwrite"], checked=checked, run=v)
 
 
 def write_crack_maps(run_dir) -> tuple[Path, ...]:
@@ -65,36 +68,16 @@ def write_crack_maps(run_dir) -> tuple[Path, ...]:
             render_crack_map(run_dir, run_dir / CRACK_MAPS[1], until="peak"))
 
 
-def run_test(test: str, assembly: str | None = None, params: str = "GCM-A1", out=None, *,
-             arch: str = "cpu", threads: int | None = None, progress: bool = False, render: bool = True,
-             checkpoint_every: int | None = None, snapshot_every: int | None = None, overwrite: bool = False,
-             **options) -> "LabResult":
-    """Run a lab test and return its ``LabResult``; the run ``taichi-gcm run`` makes.
+_POSITIONAL = ("assembly", "params")       # run_test(test, assembly, params, out) as in version 0.2.0
 
-    test     : "uniaxial", "triaxial" or "brazilian"
-    assembly : specimen name (tiny, small, coarse, fine, tiny-disc, brazilian-coarse...),
-               a specimen .toml or an assembly .npz; None: the parameter set's own
-    params   : parameter set (GCM-A1, A2, A3, B1, B2) or "FILE.toml:SET"
-    out      : run directory (default runs/<test>-<params>, as the CLI)
-    arch, threads : Taichi backend ("cpu", "cuda", "gpu") and CPU threads; Taichi is
-               initialised on the first call (a later call with another arch re-initialises it)
-    progress : a progress bar on a terminal, plain lines elsewhere (run.log either way)
-    overwrite: replace a run already in ``out`` (refused otherwise)
-    render   : draw crack_map.png and crack_map_peak.png (the CLI's default; --no-render)
-    checkpoint_every : write a checkpoint every N steps (resume with ``taichi-gcm resume``)
-    snapshot_every   : save the particle state every N loading steps to
-               ``out/snapshots/step_XXXXXXXX.npz`` (for ``taichi-gcm render --vtk``); a
-               multiple of ``record_every``
-    options  : the run settings of the CLI, by their RunRequest names --
-               confinement_MPa (triaxial, MPa), layout ("gcm5", "pcm", "rings(N,M)"),
-               rate (m per step), alpha, stop_fraction, max_strain, max_steps,
-               record_every, allow_fast_rate
 
-    Raises InputError for bad input (before any work), another GcmError if the run fails.
-    """
+def run_test(test: str, assembly=None, params=None, out=None, **settings) -> "LabResult":
+    from taichi_gcm.labtests import settings as S
     from taichi_gcm.runner.request import RunRequest
-    known = [f.name for f in fields(RunRequest) if f.name not in ("test", "params", "assembly")]
-    unknown = sorted(set(options) - set(known))
+    if params is None:
+        params = S.setting("params").default
+    known = [s.name for s in S.SETTINGS if s.name not in _POSITIONAL]
+    unknown = sorted(set(settings) - set(known))
     if unknown:
         raise InputError(f"run_test: unknown option(s) {', '.join(unknown)}; the options are "
                          f"{', '.join(known)}")
@@ -107,13 +90,56 @@ def run_test(test: str, assembly: str | None = None, params: str = "GCM-A1", out
     if out is not None and not str(out).strip():             # Path("") is ".": never the current directory
         raise InputError("run_test: out is empty: give a directory")
     request = RunRequest(test=test, params=params, assembly=None if assembly is None else str(assembly),
-                         **options)
+                         **{k: v for k, v in settings.items() if S.setting(k).where == "request"})
+    run = {k: v for k, v in settings.items() if S.setting(k).where != "request"}
     run_dir = Path(out) if out is not None else default_run_dir(test, params)
-    run_in_dir(request, run_dir, arch=arch, threads=threads, progress=progress,
-               checkpoint_every=checkpoint_every, snapshot_every=snapshot_every, overwrite=overwrite)
-    if render:
+    run_in_dir(request, run_dir, **run)
+    if run.get("render", S.setting("render").api_value):
         write_crack_maps(run_dir)
     return load_result(run_dir)
+
+
+_RUN_TEST_HEAD = """Run a lab test and return its ``LabResult``; the run ``taichi-gcm run`` makes.
+
+    test     : "uniaxial", "triaxial" or "brazilian"
+    out      : run directory (default runs/<test>-<params>, as the CLI)
+
+    The settings (keywords; ``assembly`` and ``params`` may also be given by position, after
+    ``test``), each with its unit and default (taichi_gcm.labtests.settings, the CLI's flags):
+
+"""
+_RUN_TEST_TAIL = """
+    Raises InputError for bad input (before any work), naming the setting (``max_steps must be
+    a whole number >= 1, got -3``), another GcmError if the run fails.
+    """
+
+
+def run_test_doc(table=None) -> str:
+    """``run_test``'s docstring: its settings section from the record (labtests.settings)."""
+    import textwrap
+    from taichi_gcm.labtests import settings as S
+    lines = []
+    for s in S.settings(table=table):
+        lines += textwrap.wrap(f"{s.name} : {S.describe(s, api=True)}", 96, initial_indent="    ",
+                               subsequent_indent="        ")
+    return _RUN_TEST_HEAD + "\n".join(lines) + "\n" + _RUN_TEST_TAIL
+
+
+def run_test_signature(table=None):
+    """``run_test``'s signature: test, assembly, params, out, then every other setting by keyword."""
+    import inspect
+    from taichi_gcm.labtests import settings as S
+    P = inspect.Parameter
+    params = [P("test", P.POSITIONAL_OR_KEYWORD, annotation=str)]
+    by = {s.name: s for s in S.settings(table=table)}
+    params += [P(n, P.POSITIONAL_OR_KEYWORD, default=by[n].api_value) for n in _POSITIONAL]
+    params.append(P("out", P.POSITIONAL_OR_KEYWORD, default=None))
+    params += [P(s.name, P.KEYWORD_ONLY, default=s.api_value) for s in by.values() if s.name not in _POSITIONAL]
+    return inspect.Signature(params, return_annotation="LabResult")
+
+
+run_test.__doc__ = run_test_doc()
+run_test.__signature__ = run_test_signature()
 
 
 @dataclass(frozen=True, eq=False)

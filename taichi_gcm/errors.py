@@ -25,3 +25,21 @@ class CapacityError(GcmError):
 
 class Interrupted(GcmError):
     """The run was stopped by the user (SIGINT/SIGTERM); its history is on disk (exit 130)."""
+
+
+class SettingError(InputError):
+    """Bad input about one or more run settings (``labtests.settings``): the message names each
+    by its Python name (``max_steps``); ``spelled`` names them otherwise (the CLI: its flags).
+    ``template`` holds ``{0}``, ``{1}``... where the names go."""
+
+    def __init__(self, template: str, *names: str):
+        self.template, self.names = template, tuple(names)
+        super().__init__(template.format(*names))
+
+    def spelled(self, spell) -> str:
+        """The message with each setting named ``spell(name)``."""
+        return self.template.format(*map(spell, self.names))
+
+    def prefixed(self, prefix: str) -> "SettingError":
+        """The same error after ``prefix`` (text, no setting in it)."""
+        return SettingError(prefix.replace("{", "{{").replace("}", "}}") + self.template, *self.names)

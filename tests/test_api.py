@@ -104,9 +104,9 @@ BAD = [
     (dict(test=3), "test must be"),
     (dict(params="GCM-Z9"), "GCM-Z9"),
     (dict(max_step=300), "unknown option"),
-    (dict(max_steps=0), "max-steps"),
+    (dict(max_steps=0), "max_steps must be a whole number >= 1, got 0"),      # the setting by its name
     (dict(rate=-1e-8), "rate"),
-    (dict(record_every=100, snapshot_every=150), "multiple of --record-every"),
+    (dict(record_every=100, snapshot_every=150), "snapshot_every 150 must be a multiple of record_every 100"),
     (dict(assembly="nowhere.npz"), "nowhere.npz"),
     (dict(assembly="tiny-disc"), "cylinder"),
     (dict(confinement_MPa=5.0), "confinement"),

@@ -30,6 +30,10 @@ def result_without_wall_time(run_dir):
     assert res.pop("wall_s") > 0
     for key in ("command", "started_utc", "resumes"):          # how and when each segment was started
         res["provenance"].pop(key, None)
+    from taichi_gcm.labtests.settings import SETTINGS
+    for s in SETTINGS:                                         # how it ran, not what: checkpoints, threads...
+        if not s.bits:
+            res["settings"].pop(s.name)
     return res
 
 

@@ -171,9 +171,9 @@ def test_study_redraw_rewrites_the_analysis_and_plot_without_runs(tmp_path, caps
 
 def test_study_knob_options_set_the_plan():
     import argparse
-    from taichi_gcm.cli import _study_overrides
+    from taichi_gcm.cli.study import study_overrides as _study_overrides      # reads the text; studies checks it
     args = argparse.Namespace(rates="8,4", layouts="pcm;rings(2,8)", alphas="", base_rate=4.0,
-                              reference="2:gcm5", rate_controls="")
+                              reference="2:gcm5", rate_controls="", quick=False)
     s = _study_overrides(StudySettings(), args)
     assert s.rates == (8.0, 4.0) and s.layouts == ("pcm", "rings(2,8)") and s.alphas == ()
     assert s.base_rate == 4.0 and s.reference == dict(rate=2.0, layout="gcm5")

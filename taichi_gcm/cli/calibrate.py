@@ -1,7 +1,8 @@
 """The ``taichi-gcm calibrate`` command line: its flags and the CalibrationSettings they make
-(argparse lives in the CLI modules only; cli.py dispatches here, studies/calibrate.py does the work)."""
+(argparse lives in the CLI modules only; cli/__init__.py dispatches here, studies/calibrate.py does the work)."""
 from __future__ import annotations
 
+from taichi_gcm.cli.common import EXIT_OK, out_dir, positive
 from taichi_gcm.engine.schema import CRACKED_CONTACTS
 from taichi_gcm.errors import InputError
 
@@ -9,12 +10,11 @@ TARGET_FLAGS = {"E": "--E", "nu": "--nu", "q_u": "--qu", "sigma_t": "--sigma-t",
                 "q_u/sigma_t": "--ratio"}
 
 
-def add_parser(sub, positive) -> None:
-    """The ``calibrate`` subcommand and its flags (``positive``: cli's checked number type)."""
+def add_arguments(cal) -> None:
+    """The ``calibrate`` flags."""
     from taichi_gcm.studies.calibrate import CalibrationSettings as S
     from taichi_gcm.studies.calibrate_space import DEFAULT_FREE, PARAMETERS, TARGETS
     d = S()
-    cal = sub.add_parser("calibrate", help="micro-parameters from macro targets (calibration.json/md)")
     cal.add_argument("--out", default="runs/calibrate")
     cal.add_argument("--overwrite", action="store_true", help="redo runs whose directory holds a finished run of "
                      "other settings (finished evaluations of the same settings are always reused)")
@@ -81,3 +81,14 @@ def settings_from(args):
                                initial=args.initial, step=args.step, seed=args.seed,
                                sensitivity=not args.no_sensitivity, verify=tuple(args.verify),
                                max_steps=args.max_steps, verify_confinements=verify_confinements)
+
+
+def run(args) -> int:
+    from taichi_gcm.runner.request import check_out_dir
+    from taichi_gcm.studies.calibrate import run_calibration
+    s = settings_from(args)
+    out = check_out_dir(out_dir(args.out))
+    run_calibration(s, out, workers=args.workers, scheduler=args.scheduler, threads=args.threads,
+                    overwrite=args.overwrite, batch=args.batch)
+    print((out / "calibration.md").read_text())
+    return EXIT_OK

@@ -7,9 +7,7 @@ from pathlib import Path
 from taichi_gcm.errors import InputError
 
 
-def add_parser(sub) -> None:
-    env = sub.add_parser("envelope", help="strength envelope of finished runs: Mohr-Coulomb, interval angles, "
-                                          "Hoek-Brown, sigma_t")
+def add_arguments(env) -> None:
     env.add_argument("runs", nargs="+", help="run directories, or directories of runs (a table2 output)")
     env.add_argument("--json", default=None, help="also write the envelope as JSON to this file")
     env.add_argument("--plot", default=None, help="also draw the peaks and the Mohr-Coulomb line to this PNG")

@@ -168,3 +168,16 @@ def main(argv: list[str]) -> int:
     for path in written:
         print(path)
     return 0
+
+
+def run_argv(argv: list[str]) -> int:
+    """``taichi-gcm render ARGS``: ``main`` with bad input as the other commands have it (one
+    line on stderr, exit 2)."""
+    import sys
+
+    from taichi_gcm.render.errors import RenderInputError
+    try:
+        return main(argv)
+    except RenderInputError as exc:
+        print(f"taichi-gcm render: error: {exc}", file=sys.stderr)
+        return 2

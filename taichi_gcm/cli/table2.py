@@ -1,16 +1,16 @@
 """The ``taichi-gcm table2`` command line: its flags and the campaign they run
-(argparse lives in the CLI modules only; cli.py dispatches here, studies/campaign.py does the work)."""
+(argparse lives in the CLI modules only; cli/__init__.py dispatches here, studies/campaign.py does the work)."""
 from __future__ import annotations
 
 from pathlib import Path
 
+from taichi_gcm.cli.common import out_dir, positive
 from taichi_gcm.engine.schema import CRACKED_CONTACTS, DEFAULT_CRACKED_CONTACT
 from taichi_gcm.errors import InputError
 
 
-def add_parser(sub, positive) -> None:
-    """The ``table2`` subcommand and its flags (``positive``: cli's checked number type)."""
-    t2 = sub.add_parser("table2", help="the Table 2 campaign: uniaxial, triaxial set and Brazilian per set")
+def add_arguments(t2) -> None:
+    """The ``table2`` flags."""
     t2.add_argument("--sets", default="GCM-A1,GCM-A2,GCM-B1,GCM-B2,GCM-A3")
     t2.add_argument("--out", default="runs/table2")
     t2.add_argument("--overwrite", action="store_true", help="redo runs whose directory holds a finished run of "
@@ -30,8 +30,8 @@ def add_parser(sub, positive) -> None:
     t2.add_argument("--brazilian-rate", type=positive(float, "--brazilian-rate"), default=None)
 
 
-def run(args, out_dir) -> int:
-    """Run (or reuse) the campaign, draw each set's envelope, print table2.md (``out_dir``: cli's check of --out)."""
+def run(args) -> int:
+    """Run (or reuse) the campaign, draw each set's envelope, print table2.md."""
     from taichi_gcm.studies.campaign import PAPER_TABLE2, ROCK, CampaignSettings, run_campaign
     try:
         confinements = tuple(float(c) for c in args.confinements.split(",") if c.strip())

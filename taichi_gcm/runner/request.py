@@ -2,18 +2,17 @@
 build the scene, run the protocol. Shared by the CLI and the Table 2 campaign."""
 from __future__ import annotations
 
-import math
 from contextlib import nullcontext
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field, make_dataclass
 from pathlib import Path
 
 from taichi_gcm.genesis.assembly import Assembly
 from taichi_gcm.errors import InputError
 from taichi_gcm.labtests import lab_test
-from taichi_gcm.engine.layouts import MAX_POINTS_PER_BOND
-from taichi_gcm.engine.schema import CONTACT_ORDERS, CRACKED_CONTACTS, DEFAULT_CONTACT_ORDER, DEFAULT_CRACKED_CONTACT
+from taichi_gcm.errors import SettingError
+from taichi_gcm.labtests import settings as run_settings
 from taichi_gcm.materials import SET_ASSEMBLY, Material, parameter_set
-from taichi_gcm.labtests.loading import MEMBRANES, RATE_CONTROLS, LoadSettings
+from taichi_gcm.labtests.loading import LoadSettings
 from taichi_gcm.runner.driver import Driver
 from taichi_gcm.runner.run import run_lab_test
 from taichi_gcm.labtests.bounds import study_error_bound
@@ -23,34 +22,29 @@ from taichi_gcm.rundir.lock import check_fresh, claim_fresh, locked
 from taichi_gcm.runner.scene import SceneSettings, build_scene
 
 
-@dataclass(frozen=True)
-class RunRequest:
-    """A lab test by name: ``assembly`` None means the parameter set's own assembly."""
+def _load_settings(self) -> LoadSettings:
+    """The loading settings of this request (LoadSettings, SI units)."""
+    return LoadSettings(rate=self.rate, confinement=self.confinement_MPa * 1e6, stop_fraction=self.stop_fraction,
+                        max_strain=self.max_strain, max_steps=self.max_steps, record_every=self.record_every,
+                        membrane=self.membrane, rate_control=self.rate_control, iso_settle=self.iso_settle,
+                        **(dict(max_rate_multiple=1e9) if self.allow_fast_rate else {}))
 
-    test: str
-    params: str = "GCM-A1"
-    assembly: str | None = None
-    confinement_MPa: float = 0.0
-    layout: str = "gcm5"
-    cracked_contact: str = DEFAULT_CRACKED_CONTACT     # schema.CRACKED_CONTACTS (SPEC §2)
-    contact_order: str = DEFAULT_CONTACT_ORDER         # contacts.CONTACT_ORDERS ("grid": runs before session 10)
-    rate: float | None = None
-    alpha: float = 0.7
-    stop_fraction: float = 0.7
-    max_strain: float | None = None        # None: the test's default (LabTest.max_strain)
-    max_steps: int | None = None
-    record_every: int = 100
-    allow_fast_rate: bool = False
-    membrane: str = "follow"               # loading.MEMBRANES: a membrane that follows the specimen, or fixed
-    rate_control: str | None = None        # loading.RATE_CONTROLS; None: the test's default (LabTest)
-    energy: bool = False                   # the energy budget (engine/energy.py): energy.csv, result.json
-    iso_settle: float = math.inf           # LoadSettings.iso_settle (inf: the force tolerance alone)
 
-    def load_settings(self) -> LoadSettings:
-        return LoadSettings(rate=self.rate, confinement=self.confinement_MPa * 1e6, stop_fraction=self.stop_fraction,
-                            max_strain=self.max_strain, max_steps=self.max_steps, record_every=self.record_every,
-                            membrane=self.membrane, rate_control=self.rate_control, iso_settle=self.iso_settle,
-                            **(dict(max_rate_multiple=1e9) if self.allow_fast_rate else {}))
+_TYPES = dict(number="float", count="int", choice="str", flag="bool", text="str")
+
+
+def _request_class():
+    """RunRequest from the record: ``test`` and every setting that goes "request" (labtests.settings)."""
+    spec = [("test", "str")] + [(s.name, _TYPES[s.kind] + (" | None" if s.default is None else ""),
+                                 field(default=s.default)) for s in run_settings.settings("request")]
+    doc = ("A lab test by name and its settings (labtests.settings.SETTINGS, where 'request'): "
+           + ", ".join(name for name, *_ in spec) + ". ``assembly`` None means the parameter set's own.")
+    cls = make_dataclass("RunRequest", spec, frozen=True, namespace=dict(load_settings=_load_settings, __doc__=doc))
+    cls.__module__ = __name__
+    return cls
+
+
+RunRequest = _request_class()
 
 
 def resolve_material(params: str) -> Material:
@@ -81,26 +75,7 @@ def load_assembly(name: str) -> Assembly:
     return make_assembly(resolve_assembly_spec(name))
 
 
-# Plausible ranges of the run settings (cross-checks against the material and specimen).
-MAX_STRAIN_CAP = 0.5          # a strain cap is a fraction: 0.02 = 2 %
-MAX_RECORD_EVERY = 1_000_000
 CONFINEMENT_STRENGTH_RATIO = 10.0   # confinement above 10 x max(sigma_t, tau) of the bonds
-
-
-def _finite_number(name, value, lo=None, hi=None, lo_open=False, hi_open=False, hint=""):
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise InputError(f"{name} must be a finite number, got {value!r}")
-    if lo is not None and (value < lo or (lo_open and value == lo)):
-        raise InputError(f"{name} must be {'>' if lo_open else '>='} {lo:g}, got {value:g}{hint}")
-    if hi is not None and (value > hi or (hi_open and value == hi)):
-        raise InputError(f"{name} must be {'<' if hi_open else '<='} {hi:g}, got {value:g}{hint}")
-
-
-def _count(name, value, lo=1, hi=None):
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise InputError(f"{name} must be a whole number, got {value!r}")
-    if value < lo or (hi is not None and value > hi):
-        raise InputError(f"{name} must be in [{lo}, {hi if hi is not None else 'inf'}], got {value}")
 
 
 @dataclass(frozen=True)
@@ -124,48 +99,25 @@ def check_request(req: RunRequest, checkpoint_every: int | None = None) -> Check
     from taichi_gcm.runner.scene import TESTS
     if req.test not in TESTS:
         raise InputError(f"unknown test {req.test!r}; use one of {', '.join(TESTS)}")
-    if not isinstance(req.params, str) or not req.params:
-        raise InputError(f"--params must be a parameter-set name or FILE.toml:SET, got {req.params!r}")
+    for s in run_settings.settings("request"):                  # each by its record: type and range
+        s.validate(getattr(req, s.name))
     material = resolve_material(req.params)
-    try:
-        points = len(parse_layout(req.layout))
-    except InputError as exc:
-        raise InputError(f"--layout: {exc}") from None
-    if points > MAX_POINTS_PER_BOND:
-        raise InputError(f"--layout {req.layout} has {points} points per bond, more than {MAX_POINTS_PER_BOND}")
-    if req.cracked_contact not in CRACKED_CONTACTS:
-        raise InputError(f"--cracked-contact must be one of {', '.join(CRACKED_CONTACTS)}, got {req.cracked_contact!r}")
-    if req.contact_order not in CONTACT_ORDERS:
-        raise InputError(f"--contact-order must be one of {', '.join(CONTACT_ORDERS)}, got {req.contact_order!r}")
-    _finite_number("--alpha", req.alpha, 0.0, 1.0, hi_open=True, hint=" (local damping coefficient, default 0.7)")
-    _finite_number("--confinement", req.confinement_MPa, 0.0, hint=" MPa")
-    if req.rate is not None:
-        _finite_number("--rate", req.rate, 0.0, lo_open=True, hint=" m per step")
-    _finite_number("--stop-fraction", req.stop_fraction, 0.0, 1.0, lo_open=True, hi_open=True,
-                   hint=" (a fraction of the peak: 0.7 = 70 %)")
-    if req.max_strain is not None:
-        _finite_number("--max-strain", req.max_strain, 0.0, MAX_STRAIN_CAP, lo_open=True,
-                       hint=" (a fraction: 0.02 = 2 %)")
-    if req.max_steps is not None:
-        _count("--max-steps", req.max_steps)
-    _count("--record-every", req.record_every, 1, MAX_RECORD_EVERY)
-    if req.membrane not in MEMBRANES:
-        raise InputError(f"--membrane must be one of {', '.join(MEMBRANES)}, got {req.membrane!r}")
-    if req.rate_control is not None and req.rate_control not in RATE_CONTROLS:
-        raise InputError(f"--rate-control must be one of {', '.join(RATE_CONTROLS)}, got {req.rate_control!r}")
+    points = len(parse_layout(req.layout))
     if checkpoint_every is not None:
-        _count("--checkpoint-every", checkpoint_every)
+        run_settings.setting("checkpoint_every").validate(checkpoint_every)
         if checkpoint_every % req.record_every:
-            raise InputError(f"--checkpoint-every {checkpoint_every} must be a multiple of --record-every "
-                             f"{req.record_every}: checkpoints are taken where the solver synchronises")
+            raise SettingError(f"{{0}} {checkpoint_every} must be a multiple of {{1}} {req.record_every}: "
+                               "checkpoints are taken where the solver synchronises", "checkpoint_every",
+                               "record_every")
     load = req.load_settings()
     load.validate(req.test)
     load = load.resolved(req.test, material)       # the test's default rate and control, written out
     strength = max(material.sigma_t, material.tau)
     if load.confinement > CONFINEMENT_STRENGTH_RATIO * strength:
-        raise InputError(f"--confinement {req.confinement_MPa:g} MPa is far above the strength scale of "
+        raise SettingError(f"{{0}} {req.confinement_MPa:g} MPa is far above the strength scale of "
                          f"{material.name} (bond strengths sigma_t {material.sigma_t / 1e6:g}, tau "
-                         f"{material.tau / 1e6:g} MPa): at most {CONFINEMENT_STRENGTH_RATIO * strength / 1e6:g} MPa")
+                         f"{material.tau / 1e6:g} MPa): at most {CONFINEMENT_STRENGTH_RATIO * strength / 1e6:g} MPa",
+                           "confinement_MPa")
     assembly_name = req.assembly or default_assembly(req.test, req.params)
     geometry, n_particles, n_bonds = assembly_size(assembly_name)
     want = lab_test(req.test).specimen
@@ -182,10 +134,10 @@ def check_snapshot_every(req: RunRequest, snapshot_every: int | None) -> None:
     multiple of ``record_every`` (None or 0: no snapshots)."""
     if snapshot_every is None or snapshot_every == 0:
         return
-    _count("--snapshot-every", snapshot_every)
+    run_settings.setting("snapshot_every").validate(snapshot_every)
     if snapshot_every % req.record_every:
-        raise InputError(f"--snapshot-every {snapshot_every} must be a multiple of --record-every "
-                         f"{req.record_every}: snapshots are taken where the solver synchronises")
+        raise SettingError(f"{{0}} {snapshot_every} must be a multiple of {{1}} {req.record_every}: "
+                           "snapshots are taken where the solver synchronises", "snapshot_every", "record_every")
 
 
 def _is_npz(name) -> bool:
@@ -246,31 +198,54 @@ def check_run(req: RunRequest, out_dir, checkpoint_every: int | None = None, sna
 
 def run_request(req: RunRequest, out_dir, progress: bool = False, checkpoint_every: int | None = None,
                 snapshot_every: int | None = None, overwrite: bool = False, command=None,
-                checked: CheckedRequest | None = None) -> dict:
+                checked: CheckedRequest | None = None, run: dict | None = None) -> dict:
     """Validate, make (or load) the assembly, build the scene and run the protocol;
     ``checkpoint_every`` steps, write a checkpoint into ``out_dir/checkpoints``;
     ``snapshot_every`` loading steps, the particle state into ``out_dir/snapshots``.
     ``out_dir`` must not hold an earlier run unless ``overwrite`` (which removes it), and
     is locked while the run writes it (rundir). ``command``: what asked for the run, for
     result.json's provenance (default: the CLI's command line, or this call). ``checked``: what
-    ``check_run`` returned for these arguments (the caller checked them already)."""
+    ``check_run`` returned for these arguments (the caller checked them already). ``run``: the
+    values of the settings that are not the request's (arch, threads, render...), for result.json's
+    ``settings`` (``settings_block``)."""
     if checked is None:
         checked = check_run(req, out_dir, checkpoint_every, snapshot_every, overwrite)
     assembly, scene_settings, scene, label = request_scene(req, checked)
     prov = collect(command or provenance_command(call_repr("taichi_gcm.runner.request.run_request", req)),
                    checked.material)
+    block = settings_block(checked, dict(run or {}, progress=progress, checkpoint_every=checkpoint_every,
+                                         snapshot_every=snapshot_every, overwrite=overwrite), prov)
     checkpointer = None
     if checkpoint_every:
         from taichi_gcm.rundir.checkpoint import CKPT_DIR, Checkpointer
         recipe = dict(test=req.test, request=asdict(req), material=asdict(checked.material),
                       scene=asdict(scene_settings), load=asdict(checked.load), label=label,
-                      geometry=assembly.geometry, snapshot_every=snapshot_every or 0, provenance=prov)
+                      geometry=assembly.geometry, snapshot_every=snapshot_every or 0, provenance=prov,
+                      settings=block)
         checkpointer = Checkpointer(Path(out_dir) / CKPT_DIR, checkpoint_every, recipe,
                                     dict(x=assembly.x, r=assembly.r, edges=assembly.edges))
     with claim_fresh(out_dir, overwrite, note=f"{req.test} run") if out_dir is not None else nullcontext():
         return run_lab_test(scene, checked.load, out_dir, label=label, progress=progress, checkpointer=checkpointer,
                             snapshot_every=snapshot_every or 0, provenance=prov,
-                            extra=study_bound(scene, checked.load, checked.assembly_name))
+                            extra=dict(study_bound(scene, checked.load, checked.assembly_name), settings=block))
+
+
+def settings_block(checked: CheckedRequest, run: dict | None = None, provenance: dict | None = None) -> dict:
+    """result.json's ``settings``: every setting's value as the run resolved it, by name
+    (labtests.settings.SETTINGS): the request's with the test's defaults written out (assembly,
+    rate, rate control, strain cap), the others from ``run`` (a setting not given: its default;
+    threads not given: those Taichi ran with, from ``provenance``)."""
+    req, load = checked.request, checked.load
+    values = {s.name: getattr(req, s.name) for s in run_settings.settings("request")}
+    values.update(assembly=checked.assembly_name, rate=load.rate, rate_control=load.rate_control,
+                  max_strain=load.max_strain_for(req.test))
+    run = run or {}
+    for s in run_settings.SETTINGS:
+        if s.where != "request":
+            values[s.name] = run.get(s.name, s.api_value)
+    if values.get("threads") is None and provenance:
+        values["threads"] = provenance.get("threads")
+    return {s.name: values.get(s.name) for s in run_settings.SETTINGS}
 
 
 def request_scene(req: RunRequest, checked: CheckedRequest):
@@ -343,6 +318,10 @@ def _resume_run(run_dir, progress: bool = False, say=None, stop: dict | None = N
     stop = {k: v for k, v in (stop or {}).items() if v is not None}
     if set(stop) - set(STOP_RULES):
         raise InputError(f"a resume may change only {', '.join(STOP_RULES)}, not {', '.join(set(stop) - set(STOP_RULES))}")
+    try:
+        run_settings.check(stop)
+    except SettingError as exc:
+        raise exc.prefixed(f"resume {run_dir}: ") from None
     from taichi_gcm.rundir.checkpoint import CKPT_DIR, CheckpointError, Checkpointer, check_model, clear, load_latest
     run_dir = check_resume_dir(run_dir)
     # read and check everything before the run directory is touched or a note printed:
@@ -368,6 +347,10 @@ def _resume_run(run_dir, progress: bool = False, say=None, stop: dict | None = N
         every = int(ckpt.meta["every"])
     except CheckpointError:
         raise
+    except SettingError as exc:
+        if stop:
+            raise exc.prefixed(f"resume {run_dir}: ") from None
+        raise CheckpointError(f"{ckpt.path}: {exc}") from None
     except InputError as exc:
         if stop:
             raise InputError(f"resume {run_dir}: {exc}") from None
@@ -390,6 +373,9 @@ def _resume_run(run_dir, progress: bool = False, say=None, stop: dict | None = N
                  + "".join(f"; stop rule {k} {old} -> {new}" for k, (old, new) in changed.items()) + "\n")
     r["provenance"] = resumed(r.get("provenance"), provenance_command(call_repr("taichi_gcm.runner.request.resume_run",
                                                                                 str(run_dir))), ckpt.step)
+    extra = study_bound(scene, load, r["label"].get("assembly"))
+    if isinstance(r.get("settings"), dict):         # a checkpoint of before the settings block has none
+        extra["settings"] = dict(r["settings"], **stop, progress=progress)
     return run_lab_test(scene, load, run_dir, label=r["label"], progress=progress, checkpointer=checkpointer,
                         resume=ckpt, snapshot_every=int(r.get("snapshot_every", 0)), provenance=r["provenance"],
-                        extra=study_bound(scene, load, r["label"].get("assembly")))
+                        extra=extra)

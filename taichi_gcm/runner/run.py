@@ -128,7 +128,10 @@ def _run_lab_test(scene: LabScene, load: LoadSettings = LoadSettings(), out_dir=
     result = assemble_result(scene, load, solver, history, wall_s, status, label or {}, driver.logs.get("energy"))
     result["settings"]["arch"] = runtime()["arch"]           # the arch that ran, after any fallback
     result["provenance"] = provenance
-    result.update(extra or {})
+    extra = dict(extra or {})
+    if "settings" in extra:                     # every setting's value beside the scene's (request.settings_block)
+        result["settings"] = {**extra.pop("settings"), **result["settings"]}
+    result.update(extra)
     if scene.lab.membrane and load.confinement > 0:
         result["isotropic"] = isotropic_summary(driver)
     cracks = solver.cracks()

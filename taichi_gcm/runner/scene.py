@@ -18,6 +18,7 @@ from taichi_gcm.engine.builder import ModelBuilder
 from taichi_gcm.engine.schema import DEFAULT_CONTACT_ORDER
 from taichi_gcm.errors import InputError
 from taichi_gcm.labtests import LAB_TESTS, LabTest, lab_test
+from taichi_gcm.labtests.settings import DEFAULTS as RUN_DEFAULTS
 from taichi_gcm.materials import Material
 from taichi_gcm.engine.model import QUASI_STATIC, Model
 from taichi_gcm.engine.schema import DEFAULT_CRACKED_CONTACT
@@ -50,11 +51,11 @@ class SceneSettings:
                       "surface" (SPEC §2, engine.laws.CRACKED_CONTACTS)
     energy          : compile in the energy budget (engine/energy.py)
     contact_order   : each particle's unbonded contacts by partner "index" or in "grid" scan
-                      order (engine/contacts.py; "grid": the runs before session 10)
+                      order (engine/contacts.py; "grid": the runs of version 0.2.0 and before)
     """
 
-    layout: str = "gcm5"
-    alpha: float = 0.7
+    layout: str = RUN_DEFAULTS["layout"]        # labtests.settings: the run's setting, its why and doc
+    alpha: float = RUN_DEFAULTS["alpha"]
     mode: str = QUASI_STATIC
     membrane_sectors: int = 16
     membrane_levels: int = 8

@@ -66,6 +66,61 @@ def plan(s: StudySettings) -> list[tuple[str, dict]]:
     return rows
 
 
+QUICK = dict(rates=(4.0, 2.0, 1.0), layouts=("pcm", "gcm5"), alphas=(0.7,), reference=dict(rate=0.5, layout="gcm5"))
+
+
+def with_knobs(s: StudySettings, quick: bool = False, rates=None, layouts=None, alphas=None, rate_controls=None,
+               base_rate=None, reference=None) -> StudySettings:
+    """``s`` with the knob values of ``taichi-gcm study`` (None: as they are; ``quick``: three
+    rates, two layouts, no damping change first), each checked: rate multiples and damping
+    values (tuples of numbers) > 0 and damping < 1, layouts (names) that parse, rate controls of
+    loading.RATE_CONTROLS but the fixed rate (always studied), the base rate > 0 and the
+    reference ``(rate, layout)``. InputError naming the flag otherwise."""
+    from dataclasses import replace
+
+    from taichi_gcm.engine.layouts import parse_layout
+    from taichi_gcm.errors import InputError
+    from taichi_gcm.labtests.loading import RATE_CONTROLS
+
+    def layout_ok(text, flag):
+        try:
+            parse_layout(text)
+        except InputError as exc:
+            raise InputError(f"{flag}: {exc}") from None
+
+    def positive(values, flag):
+        if any(not (v > 0) for v in values):
+            raise InputError(f"{flag}: every value must be > 0, got {','.join(f'{v:g}' for v in values)!r}")
+        return tuple(float(v) for v in values)
+
+    over = dict(QUICK) if quick else {}
+    if rates is not None:
+        over["rates"] = positive(rates, "--rates")
+    if alphas is not None:
+        over["alphas"] = positive(alphas, "--alphas")
+        if any(a >= 1 for a in over["alphas"]):
+            raise InputError(f"--alphas: damping must be in (0, 1), got {','.join(f'{a:g}' for a in alphas)!r}")
+    if layouts is not None:
+        over["layouts"] = tuple(layouts)
+        for layout in over["layouts"]:
+            layout_ok(layout, "--layouts")
+    if rate_controls is not None:
+        over["rate_controls"] = tuple(rate_controls)
+        bad = [c for c in over["rate_controls"] if c not in RATE_CONTROLS or c == FIXED]
+        if bad:
+            raise InputError(f"--rate-controls: {', '.join(map(repr, bad))}: use "
+                             f"{', '.join(c for c in RATE_CONTROLS if c != FIXED)} (the fixed rate is always studied)")
+    if base_rate is not None:
+        if not (base_rate > 0):
+            raise InputError(f"--base-rate must be > 0, got {base_rate:g}")
+        over["base_rate"] = float(base_rate)
+    if reference is not None:
+        rate, layout = reference
+        layout_ok(layout, "--reference")
+        over["reference"] = dict(rate=positive((rate,), "--reference")[0], layout=layout)
+    return replace(s, **over)
+
+
 def check_study(s: StudySettings) -> None:
     """Every run of the study checked (labtests.request.check_request) before its directory is made
     or genesis runs (the runs ``_measure`` makes); at least one rate and one layout."""
