@@ -148,7 +148,7 @@ def cli(*args, env=None, timeout=600):
     (["run", "uniaxial", "--assembly", "nowhere.npz"], "does not exist"),
     (["run", "uniaxial", "--assembly", "tiny", "--layout", "gcm7"], "layout"),
     (["run", "uniaxial", "--assembly", "no-such-specimen"], "unknown specimen"),
-    (["run", "uniaxial", "--max-steps", "0"], "must be > 0"),
+    (["run", "uniaxial", "--max-steps", "0"], "must be a whole number >= 1"),
     (["run", "brazilian", "--assembly", "tiny"], "disc"),
 ])
 def test_cli_bad_input_exits_2_without_a_result(args, needle, tmp_path, assembly_cache):

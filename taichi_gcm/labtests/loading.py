@@ -8,7 +8,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from taichi_gcm.errors import InputError
+from taichi_gcm.errors import InputError, SettingError
 from taichi_gcm.labtests import LAB_TESTS, lab_test
 
 FOLLOW, FIXED = "follow", "fixed"
@@ -129,10 +129,11 @@ class LoadSettings:
                              f"{when}; use at most {1e-3 * size:.3g} (default "
                              f"{lab.default_rate:g}, the paper's {paper:g})")
         if geometry and rate > self.max_rate_multiple * paper:     # after the crush check
-            raise InputError(f"loading rate {rate:g} m/step is {rate / paper:.0f}x the paper's "
-                             f"quasi-static {lab.name} rate {paper:g}: above ~{self.max_rate_multiple:g}x "
-                             "the results depend on the rate (docs/study.md: x8 keeps E and q_u within 2%); "
-                             "lower --rate, or pass --allow-fast-rate to run it anyway")
+            raise SettingError(f"loading rate {rate:g} m/step is {rate / paper:.0f}x the paper's "
+                               f"quasi-static {lab.name} rate {paper:g}: above ~{self.max_rate_multiple:g}x "
+                               "the results depend on the rate (docs/study.md: x8 keeps E and q_u within 2%); "
+                               "lower {0}, or pass {1} to run it anyway",
+                               "rate", "allow_fast_rate")
         if not (0 < self.stop_fraction < 1):
             raise InputError(f"stop_fraction must be in (0, 1), got {self.stop_fraction}")
         if not (self.confinement >= 0 and math.isfinite(self.confinement)):

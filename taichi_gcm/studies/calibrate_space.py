@@ -1,5 +1,5 @@
 """What ``taichi-gcm calibrate`` fits: the macro targets, the free micro-parameters, the
-normalised space the optimiser walks in, and the residuals (issue 17).
+normalised space the optimiser walks in, and the residuals.
 
 **Targets** (SPEC §6, Lac du Bonnet granite, by default): each a value and a tolerance in
 its own unit. A scale quantity (E, q_u, sigma_t, c, q_u/sigma_t) is compared by its log
