@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 from taichi_gcm.cli.common import EXIT_FAIL, EXIT_OK, out_dir
-from taichi_gcm.errors import InputError
 
 
 def add_arguments(stab) -> None:
@@ -13,11 +12,8 @@ def add_arguments(stab) -> None:
 
 def run(args) -> int:
     from taichi_gcm.runner.request import check_out_dir
-    from taichi_gcm.verification.suite import CASES, run_suite, table
-    cases = [c.strip() for c in args.cases.split(",") if c.strip()]
-    unknown = [c for c in cases if c not in CASES]
-    if unknown or (args.cases.strip() and not cases):
-        raise InputError(f"--cases: unknown case(s) {', '.join(unknown) or '(none named)'}; known: {', '.join(CASES)}")
+    from taichi_gcm.verification.suite import check_cases, run_suite, table
+    cases = check_cases([c.strip() for c in args.cases.split(",") if c.strip()], named=bool(args.cases.strip()))
     check_out_dir(out_dir(args.out))
     rows = run_suite(cases, size=args.size, out_dir=args.out,
                      echo=lambda r: print(table([r]).splitlines()[1], flush=True))

@@ -32,6 +32,16 @@ def run_case(name, mode, size="small"):
 
 
 # ---------------------------------------------------------------- suite
+def check_cases(cases, named: bool = False) -> list:
+    """The cases of ``taichi-gcm stability --cases`` (names; ``named``: the flag named some,
+    so an empty list is an error, not "all"); InputError naming the unknown ones."""
+    cases = list(cases)
+    unknown = [c for c in cases if c not in CASES]
+    if unknown or (named and not cases):
+        raise InputError(f"--cases: unknown case(s) {', '.join(unknown) or '(none named)'}; known: {', '.join(CASES)}")
+    return cases
+
+
 def run_suite(cases=None, size="small", out_dir=None, modes=MODES, echo=None) -> list:
     """Run ``cases`` (default all) in both modes; write stability.json / stability.md to
     ``out_dir``; ``echo(row)`` is called as rows come in. Returns the rows."""
