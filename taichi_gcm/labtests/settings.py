@@ -215,7 +215,8 @@ SETTINGS: tuple[Setting, ...] = (
       "the paper's five points; the study's error bounds are for it (docs/study.md)", check=_layout),
     S("cracked_contact", "choice", None, DEFAULT_CRACKED_CONTACT, "where a cracked point of a gapped pair pushes "
       "again: surface (once the particle surfaces touch) or bond (its reference, the paper's literal reading)",
-      "surface: the confined strengths of the paper's Table 2 without the bond reading's excess (docs/table2.md)",
+      "surface: on the paper's coarse specimens its 0-40 MPa fit, 46.4 deg / 42.0 MPa, is near the paper's "
+      "44 deg / 42.5 MPa, where bond gives 53.9 deg / 30.2 MPa (docs/table2.md)",
       choices=CRACKED_CONTACTS),
     S("contact_order", "choice", None, DEFAULT_CONTACT_ORDER, "the order a particle adds its unbonded contacts: "
       "index (by partner) or grid (the cell-scan order of version 0.2.0 and before, to repeat those runs bit for bit)",
@@ -248,8 +249,8 @@ SETTINGS: tuple[Setting, ...] = (
       "(docs/study.md)",
       check=number(0.0, 1.0, hi_open=True, hint=" (local damping coefficient, default 0.7)")),
     S("stop_fraction", "number", None, _LOAD["stop_fraction"], "stop once the stress falls below this fraction of "
-      "the peak (counted once bonds have broken since the peak)", "the paper's post-peak stop at 70 % "
-      "(docs/failure.md)", check=number(0.0, 1.0, lo_open=True, hi_open=True,
+      "the peak (counted once bonds have broken since the peak)", "the stop the lab tests run with unless told; the campaign's "
+      "confined runs on the coarse cylinder used 0.9 (docs/table2.md)", check=number(0.0, 1.0, lo_open=True, hi_open=True,
                                          hint=" (a fraction of the peak: 0.7 = 70 %)"), resume="own"),
     S("max_strain", "number", None, _LOAD["max_strain"], "stop at this axial strain (Brazilian: platen "
       "displacement / diameter)", "past every peak of the paper's tests; a triaxial hardens longer (docs/table2.md)",
@@ -259,10 +260,11 @@ SETTINGS: tuple[Setting, ...] = (
     S("max_steps", "count", "steps", _LOAD["max_steps"], "stop after this many loading steps",
       "none: the stop fraction or the strain cap ends a run", check=count(1), default_text="no cap", resume="own"),
     S("record_every", "count", "steps", _LOAD["record_every"], "steps between measurements (history.csv rows)",
-      "fine enough for the peak and the 50 % modulus, rare enough to cost nothing (docs/engine.md)",
+      "the solver synchronises with the host once per record: checkpoints, snapshots and the stop rules "
+      "act there (docs/engine.md)",
       check=count(1, MAX_RECORD_EVERY)),
-    S("arch", "choice", None, "cpu", "the Taichi backend", "the CPU runs everywhere; the GPU pays from ~10^5 "
-      "particles (docs/performance.md)", where="run", choices=ARCHS, resume="same"),
+    S("arch", "choice", None, "cpu", "the Taichi backend", "the CPU runs everywhere; the CUDA path and its "
+      "check against the CPU's results are in docs/performance.md", where="run", choices=ARCHS, resume="same"),
     S("threads", "count", None, None, "CPU threads", "Taichi's default, every core the process may use "
       "(docs/performance.md)", bits=False, where="run", check=_threads,
       default_text="every core, or $TAICHI_GCM_THREADS", resume="own"),
