@@ -170,3 +170,16 @@ def main(argv: list[str]) -> int:
     for path in written:
         print(path)
     return 0
+
+
+def run_argv(argv: list[str]) -> int:
+    """``taichi-gcm render ARGS``: ``main`` with bad input as the other commands have it (one
+    line on stderr, exit 2)."""
+    import sys
+
+    from taichi_gcm.errors import InputError
+    try:
+        return main(argv)
+    except InputError as exc:                # a run directory's or the renderer's: one line, exit 2
+        print(f"taichi-gcm render: error: {exc}", file=sys.stderr)
+        return 2

@@ -78,7 +78,7 @@ def software() -> dict:
 def _git() -> tuple[str | None, bool | None]:
     """HEAD of the source tree when the package runs from its own git checkout (not an
     installed copy that happens to sit inside some other repository); no git: None."""
-    root = Path(__file__).resolve().parent.parent
+    root = Path(__file__).resolve().parents[2]           # taichi_gcm/rundir/provenance.py -> the checkout
     if not (root / ".git").exists() or not (root / "pyproject.toml").is_file():
         return None, None
     try:
