@@ -522,7 +522,7 @@ def test_cli_bad_input_raises_errors_for_exit_code_2(tmp_path, runs):
         main([str(runs["fractured"]), "--size", "big"])
     with pytest.raises(RenderArgumentError, match="--views"):
         main([str(runs["fractured"]), "--views", "front,underneath"])
-    proc = subprocess.run([sys.executable, "-m", "taichi_gcm.render", str(tmp_path / "missing")], capture_output=True,
+    proc = subprocess.run([sys.executable, "-m", "taichi_gcm", "render", str(tmp_path / "missing")], capture_output=True,
                           text=True, cwd=Path(__file__).resolve().parents[1])
     assert proc.returncode == 2 and "run directory not found" in proc.stderr
 
