@@ -40,7 +40,7 @@ def main(argv=None) -> int:
     backend.init("cpu", threads=args.threads)
     import numpy as np
     import taichi as ti
-    from taichi_gcm.engine import kernels as K
+    from taichi_gcm.engine import columns, kernels
     from taichi_gcm.engine.contacts import contact_phase
     from taichi_gcm.engine.materials import parameter_set
     from taichi_gcm.labtests.scene import SceneSettings, build_scene
@@ -55,16 +55,16 @@ def main(argv=None) -> int:
                     max_move: ti.f64, step: ti.i32, features: ti.template(), particle: h.v3_2, bond_vec: h.v3_2,
                     wall: nd_v3_2, wall_load: nd_f2, flags: nd_i, contact_vec: nd_v3_2, contact_csr: nd_i,
                     wall_lists: nd_i):
-        K.integrate_phase(csr, bond_vec, contact_csr, contact_vec, contact_const, particle_const, particle_kind,
-                          wall_geom, wall_const, dt, alpha, max_move, step, features, particle, wall, flags,
-                          wall_load, wall_lists)
+        kernels.integrate_phase(csr, bond_vec, contact_csr, contact_vec, contact_const, particle_const,
+                                particle_kind, wall_geom, wall_const, dt, alpha, max_move, step, features,
+                                particle, wall, flags, wall_load, wall_lists)
 
     @ti.kernel
     def k_bond(bond_ab: h.i2, bond_const: h.f2, layout: h.f2, particle_const: h.f2, particle: h.v3_2,
                dt: ti.f64, step: ti.i32, features: ti.template(),
                bond_vec: h.v3_2, point_f: h.f3, point_int: h.i3, flags: nd_i, log: nd_f2):
-        K.bond_phase(bond_ab, bond_const, layout, particle_const, particle, dt, step, features,
-                     bond_vec, point_f, point_int, flags, log)
+        kernels.bond_phase(bond_ab, bond_const, layout, particle_const, particle, dt, step, features,
+                           bond_vec, point_f, point_int, flags, log)
 
     @ti.kernel
     def k_contact(contact_pair: nd_i2, contact_const: nd_f, particle_const: h.f2, particle: h.v3_2,
@@ -128,7 +128,7 @@ def main(argv=None) -> int:
     # launch + dispatch cost: a frozen state skips every loop body
     flags = sn["flags"].to_numpy()
     saved = flags.copy()
-    flags[K.FL_FROZEN] = 1
+    flags[columns.FL_FROZEN] = 1
     sn["flags"].from_numpy(flags)
     t0 = time.perf_counter()
     sv.step(n)
@@ -149,7 +149,7 @@ def main(argv=None) -> int:
                 rebuild_per_step=1e3 * t_rebuild / steps_per_rebuild,
                 cpu_integrate=ms(cpu["integrate"]), cpu_bonds=ms(cpu["bonds"]), cpu_contacts=ms(cpu["contacts"]),
                 cpu_advance=ms(c_adv))
-    n_contacts = int(sn["flags"].to_numpy()[K.FL_N_CONTACTS])
+    n_contacts = int(sn["flags"].to_numpy()[columns.FL_N_CONTACTS])
     out = dict(specimen=args.specimen, layout=args.layout, threads=args.threads, storage=args.storage, steps=n,
                n_particles=m.n_particles, n_bonds=m.n_bonds, n_points=m.n_points, n_candidates=n_contacts,
                load=(load0, load1), ms_per_step=rows)

@@ -16,10 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
-from taichi_gcm.engine import schema as K
+from taichi_gcm.engine import columns, schema
 from taichi_gcm.runformat import CRACK_COLUMNS, CRACK_MODES, HISTORY_BASE_COLUMNS, HISTORY_COLUMNS
 
-MODE_NAMES = dict(zip((K.POINT_TENSION, K.POINT_SHEAR), CRACK_MODES))     # point state -> crack mode
+MODE_NAMES = dict(zip((schema.POINT_TENSION, schema.POINT_SHEAR), CRACK_MODES))     # point state -> crack mode
 
 
 _UMASK = os.umask(0)
@@ -121,7 +121,7 @@ class HistoryWriter:
 def crack_log(cracks: np.ndarray, bond_radius: np.ndarray) -> dict[str, np.ndarray]:
     """Solver.cracks() as the arrays ``analysis.read_cracks`` gives for cracks.csv: bond,
     point, step, mode (0 tension, 1 shear), position, normal (K, 3), rb (the bond radius)."""
-    mode = np.where(cracks["mode"] == K.POINT_TENSION, 0, 1).astype(np.int8)   # CRACK_MODES' index
+    mode = np.where(cracks["mode"] == schema.POINT_TENSION, 0, 1).astype(np.int8)   # CRACK_MODES' index
     return dict(bond=cracks["bond"].astype(np.int64), point=cracks["point"].astype(np.int64), mode=mode,
                 step=cracks["step"].astype(np.int64), position=np.asarray(cracks["x"], float).reshape(-1, 3),
                 normal=np.asarray(cracks["n"], float).reshape(-1, 3), rb=bond_radius[cracks["bond"]])
@@ -140,10 +140,10 @@ def _state_arrays(solver, wall_kind: np.ndarray) -> dict:
     """The particle, bond-point and wall state of particles.npz and of a snapshot."""
     m, st = solver.model, solver.state
     data = st.numpy("particle")
-    pint = st.numpy("point_int")[: m.n_bonds, :, K.PI_STATE].astype(np.int8)
+    pint = st.numpy("point_int")[: m.n_bonds, :, columns.PI_STATE].astype(np.int8)
     walls = st.numpy("wall")[: m.n_walls]
-    return dict(x=data[:, K.P_X], r=m.host["r"], v=data[:, K.P_V], w=data[:, K.P_W], point_state=pint,
-                wall_point=walls[:, K.W_X], wall_normal=m.host["wall_n"][: m.n_walls], wall_kind=wall_kind)
+    return dict(x=data[:, columns.P_X], r=m.host["r"], v=data[:, columns.P_V], w=data[:, columns.P_W], point_state=pint,
+                wall_point=walls[:, columns.W_X], wall_normal=m.host["wall_n"][: m.n_walls], wall_kind=wall_kind)
 
 
 def _write_npz(path: Path, arrays: dict) -> None:

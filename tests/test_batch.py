@@ -73,7 +73,7 @@ def test_engine_batch_repeats_each_scene_alone(tiny):
     """Solver level: three seeds' uniaxial scenes, platens driven by hand, 1,500 steps; each
     view's particles (all but the rebuild reference row), walls and crack events equal alone's
     (two of the scenes alone overflow their crack log, the batch's larger one does not)."""
-    from taichi_gcm.engine import schema as S
+    from taichi_gcm.engine import columns
     speeds = (4e-8, 6e-8, 5e-8)
 
     def drive(sv, sc, v):
@@ -91,7 +91,7 @@ def test_engine_batch_repeats_each_scene_alone(tiny):
     for k, (sc, v) in enumerate(zip(scenes, speeds)):
         drive(batch.view(k), sc, v)
     batch.step(1500)
-    physical = [row for row in range(alone[0][0].shape[1]) if row != S.P_XREF]
+    physical = [row for row in range(alone[0][0].shape[1]) if row != columns.P_XREF]
     for k, (particle, walls, cracks, counts) in enumerate(alone):
         view = batch.view(k)
         assert np.array_equal(view.state.numpy("particle")[:, physical], particle[:, physical])

@@ -7,7 +7,7 @@ non-linearity is below the tolerances.
 import numpy as np
 import pytest
 
-from taichi_gcm.engine import schema as K
+from taichi_gcm.engine import columns, schema
 from taichi_gcm.engine.layouts import disc_moments, parse_layout
 from taichi_gcm.engine.materials import parameter_set
 from taichi_gcm.scenes.pair import drive, make_pair
@@ -49,7 +49,7 @@ def test_shear_stiffness_is_Ks(layout):
 
 def _frame(sv):
     bv = sv.state.nd["bond_vec"].to_numpy()[0]
-    return bv[K.B_N], bv[K.B_S]
+    return bv[columns.B_N], bv[columns.B_S]
 
 
 @pytest.mark.parametrize("layout", LAYOUTS)
@@ -117,5 +117,5 @@ def test_elastic_energy_of_a_stretched_and_of_a_broken_bond(layout):
     assert sv.elastic_energy() == pytest.approx(0.5 * KN * delta ** 2, rel=1e-9)
     crack = 2 * A1.sigma_t * np.pi * R ** 2 / KN                  # twice the strength's opening
     drive(sv, 10, v_b=[crack / 10, 0, 0])
-    assert np.all(sv.state.numpy("point_int")[:1, :, K.PI_STATE] == K.POINT_TENSION)
+    assert np.all(sv.state.numpy("point_int")[:1, :, columns.PI_STATE] == schema.POINT_TENSION)
     assert sv.elastic_energy() == 0.0

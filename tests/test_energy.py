@@ -272,14 +272,14 @@ def test_scaled_masses_changing_under_a_moving_particle_are_counted():
     contact comes or goes its mass changes by 0.25 (1 + alpha) 2 k_w dt^2 under the velocity
     the last step left. The kernel's mass-scaling term is the sum of (m_n - m_n-1) v^2 / 2
     recomputed here from the positions and velocities, step by step."""
-    from taichi_gcm.engine import schema as S
+    from taichi_gcm.engine import columns
     alpha, gap = 0.7, 2e-7
     b = ModelBuilder()
     b.add_particles([[0.0, 0.0, 0.0], [D0, 0.0, 0.0]], R, kind=[1, 0])
     b.add_bonds([[0, 1]], A1, layout="gcm5")
     b.add_wall((D0 + R + gap, 0.0, 0.0), (-1.0, 0.0, 0.0), modulus=A1.E_compression)
     sv = Solver(b.finalize(mode="quasi-static", alpha=alpha, energy=True), sync_every=1)
-    kt_bonds = sv.model.nd["particle_const"].to_numpy()[1, S.PC_KT_BONDS]
+    kt_bonds = sv.model.nd["particle_const"].to_numpy()[1, columns.PC_KT_BONDS]
     k_w = A1.E_compression * math.pi * R
     sv.state.set_velocity([0], [[1e-7, 0.0, 0.0]])
     expected, mass_before, touches = 0.0, None, 0

@@ -8,7 +8,7 @@ import pytest
 import taichi as ti
 
 from taichi_gcm.engine import laws
-from taichi_gcm.engine import schema as S
+from taichi_gcm.engine import columns, schema
 from taichi_gcm.engine.fields import vec3
 from taichi_gcm.engine.layouts import parse_layout
 from taichi_gcm.engine.materials import parameter_set
@@ -171,19 +171,19 @@ def test_rotate_vector_takes_the_normal_along_then_twists():
 
 def test_bond_law_records():
     assert laws.bond_law_for(A1) is laws.GCM and laws.bond_law_for(A2) is laws.GCM_BILINEAR
-    assert laws.GCM.columns == tuple(c.name for c in S.BY_NAME["bond_const"].columns)
+    assert laws.GCM.columns == tuple(c.name for c in schema.BY_NAME["bond_const"].columns)
     lay = parse_layout("gcm5")
     r, d0 = np.array([1e-3]), np.array([2e-3])
     c = laws.GCM.constants(A2, r, r, d0, lay)[0]
     area = math.pi * 1e-6
     kn, kn_t = A2.E_compression * area / 2e-3, A2.E_tension * area / 2e-3
-    assert c[S.BC_KN] == pytest.approx(kn, rel=1e-15) and c[S.BC_KN_T] == pytest.approx(kn_t, rel=1e-15)
-    assert c[S.BC_KS] == pytest.approx(A2.eta * kn, rel=1e-15)
-    assert c[S.BC_FNT] == pytest.approx(A2.sigma_t * area) and c[S.BC_FS] == pytest.approx(A2.tau * area)
-    assert c[S.BC_KT] == pytest.approx(2 * (kn + A2.eta * kn), rel=1e-15)          # eq. 18
+    assert c[columns.BC_KN] == pytest.approx(kn, rel=1e-15) and c[columns.BC_KN_T] == pytest.approx(kn_t, rel=1e-15)
+    assert c[columns.BC_KS] == pytest.approx(A2.eta * kn, rel=1e-15)
+    assert c[columns.BC_FNT] == pytest.approx(A2.sigma_t * area) and c[columns.BC_FS] == pytest.approx(A2.tau * area)
+    assert c[columns.BC_KT] == pytest.approx(2 * (kn + A2.eta * kn), rel=1e-15)          # eq. 18
     # k_theta = Ks d^2 + Ks d d + 2 (Ks + Kn) Rb^2 sum w r^2, d = 1 mm to x0; gcm5: sum w r^2 = 0.8
     ks = A2.eta * kn
-    assert c[S.BC_KTH_A] == pytest.approx(2 * ks * 1e-6 + 2 * (ks + kn) * 1e-6 * 0.8, rel=1e-14)
+    assert c[columns.BC_KTH_A] == pytest.approx(2 * ks * 1e-6 + 2 * (ks + kn) * 1e-6 * 0.8, rel=1e-14)
 
 
 @pytest.mark.parametrize("layout", ["pcm", "gcm5"])
@@ -215,9 +215,9 @@ def test_softening_records_declare_their_features_and_constants():
     lay = parse_layout("gcm5")
     r, d0 = np.array([1e-3, 1.2e-3]), np.array([2.1e-3, 2.3e-3])
     c, ref = laws.softening_constants(mat, r, r + 1e-4, d0, lay), laws.gcm_constants(mat, r, r + 1e-4, d0, lay)
-    assert np.array_equal(c[:, :S.BC_WC1], ref[:, :S.BC_WC1])
-    assert np.all(c[:, S.BC_WC1] == 2 * 100.0 / mat.sigma_t) and np.all(c[:, S.BC_WC2] == 2 * 500.0 / mat.tau)
-    assert c[:, S.BC_FNC] == pytest.approx(150e6 * math.pi * r ** 2, rel=1e-15)
+    assert np.array_equal(c[:, :columns.BC_WC1], ref[:, :columns.BC_WC1])
+    assert np.all(c[:, columns.BC_WC1] == 2 * 100.0 / mat.sigma_t) and np.all(c[:, columns.BC_WC2] == 2 * 500.0 / mat.tau)
+    assert c[:, columns.BC_FNC] == pytest.approx(150e6 * math.pi * r ** 2, rel=1e-15)
     cf = laws.softening_closed_forms(mat, 1e-3, 2e-3, lay)
     area = math.pi * 1e-6
     assert cf["energy_I"] == pytest.approx(100.0 * area) and cf["energy_II"] == pytest.approx(500.0 * area)

@@ -4,7 +4,7 @@ that does not grow while nothing breaks, and memory per bond point set by the la
 import numpy as np
 import pytest
 
-from taichi_gcm.engine import schema as K
+from taichi_gcm.engine import columns
 from taichi_gcm.engine.builder import ModelBuilder
 from taichi_gcm.engine.materials import parameter_set
 from taichi_gcm.labtests.loading import LoadSettings
@@ -46,11 +46,11 @@ def test_disabled_features_get_placeholders_only():
     plain = _cube()
     st = plain.state.nd
     N = plain.model.n_particles
-    assert st["particle"].shape[1] == K.P_XREF                     # 5 rows: no rebuild ref, no applied force
+    assert st["particle"].shape[1] == columns.P_XREF                     # 5 rows: no rebuild ref, no applied force
     for name in ("contact_pair", "contact_vec", "contact_start", "wall_lists"):
         assert st[name].shape[0] <= 3, name
     full = _cube(contacts=True, walls=True, external=True)
-    assert full.state.nd["particle"].shape[1] == K.P_FEXT + 1
+    assert full.state.nd["particle"].shape[1] == columns.P_FEXT + 1
     assert full.state.nd["contact_start"].shape[0] == N + 1
     assert full.state.nd["wall_lists"].shape[0] > N
 

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from taichi_gcm.engine import schema as S
+from taichi_gcm.engine import columns
 from taichi_gcm.engine.materials import parameter_set
 from taichi_gcm.engine.solver import Solver
 from taichi_gcm.labtests.driver import FOLLOW_VMAX_RATES, Driver
@@ -51,7 +51,7 @@ def panels(sc, sv):
     w = sv.state.wall_positions()
     n = sc.model.host["wall_n"][sc.membrane]
     rho = -np.einsum("ij,ij->i", w[sc.membrane], n)
-    target = sv.state.numpy("wall_load")[sc.membrane, S.WL_TARGET]
+    target = sv.state.numpy("wall_load")[sc.membrane, columns.WL_TARGET]
     return w[sc.bottom, 2], w[sc.top, 2], w[sc.membrane], rho, sv.wall_extents()[sc.membrane], target
 
 
@@ -74,8 +74,8 @@ def test_following_panels_span_their_levels_share_of_the_gap(follow):
     need = np.maximum(ring * math.tan(math.pi / n_s), np.maximum(*corner)).ravel()
     assert ext[:, 1] == pytest.approx(need * 1.15, rel=1e-12)
     # the panels may move FOLLOW_VMAX_RATES platen rates per step (built: 2e-8 m per step)
-    vmax = sv.model_arrays["wall_const"].to_numpy()[sc.membrane, S.WC_VMAX]
-    assert np.all(vmax == FOLLOW_VMAX_RATES * LOAD["rate"]) and np.all(built[sc.membrane, S.WC_VMAX] == 2e-8)
+    vmax = sv.model_arrays["wall_const"].to_numpy()[sc.membrane, columns.WC_VMAX]
+    assert np.all(vmax == FOLLOW_VMAX_RATES * LOAD["rate"]) and np.all(built[sc.membrane, columns.WC_VMAX] == 2e-8)
     # the top ring came down with the platen; the panels did move radially (servo)
     top_ring = j == sc.membrane_levels - 1
     assert np.all(sc.model.host["wall_x"][sc.membrane][top_ring, 2] - w[top_ring, 2] > 0.8 * (sc.height0 - gap))
@@ -112,7 +112,7 @@ def test_following_servo_targets_are_the_confinement_on_the_contacted_area(follo
 def test_the_model_keeps_the_walls_it_was_built_with(follow):
     sc, sv, built = follow
     assert np.array_equal(sc.model.nd["wall_const"].to_numpy(), built)
-    assert not np.array_equal(sv.wall_extents()[sc.membrane], built[sc.membrane][:, [S.WC_HALF1, S.WC_HALF2]])
+    assert not np.array_equal(sv.wall_extents()[sc.membrane], built[sc.membrane][:, [columns.WC_HALF1, columns.WC_HALF2]])
 
 
 def test_a_fixed_membrane_keeps_its_panels_and_nominal_targets(fixed):
@@ -120,7 +120,7 @@ def test_a_fixed_membrane_keeps_its_panels_and_nominal_targets(fixed):
     z_bot, z_top, w, rho, ext, target = panels(sc, sv)
     assert 1 - (z_top - z_bot) / sc.height0 > 0.004
     assert np.array_equal(w[:, 2], sc.model.host["wall_x"][sc.membrane, 2])
-    assert np.array_equal(ext, built[sc.membrane][:, [S.WC_HALF1, S.WC_HALF2]])
+    assert np.array_equal(ext, built[sc.membrane][:, [columns.WC_HALF1, columns.WC_HALF2]])
     assert np.array_equal(sv.model_arrays["wall_const"].to_numpy(), built)
     assert np.array_equal(target, SIGMA3 * sc.panel_area)
     # the top ring now presses on less than its nominal height

@@ -4,7 +4,7 @@ import pytest
 import taichi as ti
 
 from taichi_gcm.engine import laws
-from taichi_gcm.engine import schema as K
+from taichi_gcm.engine import columns, schema
 from taichi_gcm.engine.fields import vec2
 from taichi_gcm.engine.materials import parameter_set
 from taichi_gcm.scenes.pair import drive, make_pair
@@ -38,8 +38,8 @@ def test_tension_cut_off_and_exact_strength():
     U_at = -FNT / KN
     o = law([[U_at, 0, 0, 0, KN, FNT, FS, MU],            # exactly at strength: intact
              [U_at * 1.000001, 0, 0, 0, KN, FNT, FS, MU]])  # just beyond: tension crack, no force
-    assert o[0, 3] == K.POINT_INTACT and o[0, 0] == pytest.approx(-FNT)
-    assert o[1, 3] == K.POINT_TENSION and o[1, 4] == 1 and o[1, 0] == 0.0
+    assert o[0, 3] == schema.POINT_INTACT and o[0, 0] == pytest.approx(-FNT)
+    assert o[1, 3] == schema.POINT_TENSION and o[1, 4] == 1 and o[1, 0] == 0.0
 
 
 def test_shear_strength_grows_with_compression():
@@ -48,17 +48,17 @@ def test_shear_strength_grows_with_compression():
     o = law([[Fn / KN, limit, 0, 0, KN, FNT, FS, MU],
              [Fn / KN, 0.6 * limit, 0.8 * limit * 1.000001, 0, KN, FNT, FS, MU],
              [-50.0 / KN, FS * 1.000001, 0, 0, KN, FNT, FS, MU]])   # tension: no friction gain
-    assert o[0, 3] == K.POINT_INTACT and o[0, 1] == limit
-    assert o[1, 3] == K.POINT_SHEAR
+    assert o[0, 3] == schema.POINT_INTACT and o[0, 1] == limit
+    assert o[1, 3] == schema.POINT_SHEAR
     # cracked in the same step: Coulomb friction along the trial direction
     assert np.hypot(o[1, 1], o[1, 2]) == pytest.approx(MU * Fn)
     assert o[1, 1] / o[1, 2] == pytest.approx(0.6 / 0.8)
-    assert o[2, 3] == K.POINT_SHEAR and o[2, 0] == 0.0 and o[2, 1] == 0.0
+    assert o[2, 3] == schema.POINT_SHEAR and o[2, 0] == 0.0 and o[2, 1] == 0.0
 
 
 def test_tension_is_tested_before_shear():
     o = law([[-2 * FNT / KN, 10 * FS, 0, 0, KN, FNT, FS, MU]])
-    assert o[0, 3] == K.POINT_TENSION
+    assert o[0, 3] == schema.POINT_TENSION
 
 
 def test_cracked_point_carries_compression_and_friction_only():
@@ -93,7 +93,7 @@ def test_pulled_bond_cracks_at_Fnt_then_carries_only_compression(layout):
     assert -F[0][0] <= fnt and sv.crack_counts() == (0, 0)
     drive(sv, 1, v_b=[rate, 0, 0])
     cracks = sv.cracks()
-    assert len(cracks) == sv.model.n_points and np.all(cracks["mode"] == K.POINT_TENSION)
+    assert len(cracks) == sv.model.n_points and np.all(cracks["mode"] == schema.POINT_TENSION)
     assert np.all(cracks["step"] == k_crit)
     assert np.allclose(sv.state.bond_forces(1)[0], 0.0)
     # push back past the initial position: compression from the original reference
@@ -120,7 +120,7 @@ def test_sheared_bond_cracks_at_Fs_plus_mu_Fn_then_slides(layout):
     for _ in range(420):
         drive(sv, 1, v_b=[0, rate, 0])
         F = sv.state.bond_forces(1)[0][0]
-        n = sv.state.nd["bond_vec"].to_numpy()[0, K.B_N]
+        n = sv.state.nd["bond_vec"].to_numpy()[0, columns.B_N]
         f_n = F.dot(n)                                 # normal and shear parts in the bond frame
         history.append((f_n, np.linalg.norm(F - f_n * n), sv.crack_counts()[1]))
     history = np.array(history)
@@ -150,15 +150,15 @@ def test_surface_cracked_contact_pushes_only_once_surfaces_touch():
     follows that force; intact points are unchanged; a zero gap is the ``"bond"`` law."""
     g = 2e-6
     U = np.array([-1e-6, 0.5e-6, 1.9e-6, 2.0e-6, 2.5e-6, 4e-6])
-    rows = [[u, 50.0, 0.0, K.POINT_TENSION, KN, FNT, FS, MU] for u in U]
+    rows = [[u, 50.0, 0.0, schema.POINT_TENSION, KN, FNT, FS, MU] for u in U]
     o = law(rows, gap=g)
     assert np.array_equal(o[:, 0], np.maximum(KN * (U - g), 0.0))
     assert np.allclose(np.hypot(o[:, 1], o[:, 2]), np.minimum(50.0, MU * np.maximum(KN * (U - g), 0.0)), rtol=1e-14)
     # intact points: the same as the bond law, crack test included
-    intact = [[u, 10.0, 0.0, K.POINT_INTACT, KN, FNT, FS, MU] for u in U]
+    intact = [[u, 10.0, 0.0, schema.POINT_INTACT, KN, FNT, FS, MU] for u in U]
     assert np.array_equal(law(intact, gap=g), law(intact))
     # a point cracking in shear inside the gap loses its normal force at once
-    o = law([[1e-6, 1e3, 0.0, K.POINT_INTACT, KN, FNT, FS, MU]], gap=g)
-    assert o[0, 3] == K.POINT_SHEAR and o[0, 0] == 0.0 and o[0, 1] == 0.0
+    o = law([[1e-6, 1e3, 0.0, schema.POINT_INTACT, KN, FNT, FS, MU]], gap=g)
+    assert o[0, 3] == schema.POINT_SHEAR and o[0, 0] == 0.0 and o[0, 1] == 0.0
     # gap 0 (overlapping pairs): bit for bit the bond law
     assert np.array_equal(law(rows, gap=0.0), law(rows))

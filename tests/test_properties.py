@@ -10,7 +10,7 @@ import taichi as ti
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from taichi_gcm.engine import schema as K
+from taichi_gcm.engine import columns, schema
 from taichi_gcm.errors import InputError
 from taichi_gcm.labtests.request import RunRequest, check_request
 from taichi_gcm.engine.materials import PARAMETER_SETS, parameter_set
@@ -41,7 +41,7 @@ def law_rows(draw):
     U = draw(ratios()) * fnt / kn
     angle = draw(st.floats(0.0, 2 * math.pi))
     mag = abs(draw(ratios())) * (fs_j + mu * max(kn * U, 0.0))
-    state = draw(st.sampled_from([K.POINT_INTACT, K.POINT_TENSION, K.POINT_SHEAR]))
+    state = draw(st.sampled_from([schema.POINT_INTACT, schema.POINT_TENSION, schema.POINT_SHEAR]))
     return [U, mag * math.cos(angle), mag * math.sin(angle), state, kn, fnt, fs_j, mu]
 
 
@@ -52,7 +52,7 @@ def test_return_mapping_stays_inside_the_envelope(rows):
     out = law(rows)
     U, state_in, kn, fnt, fs_j, mu = rows[:, 0], rows[:, 3], rows[:, 4], rows[:, 5], rows[:, 6], rows[:, 7]
     Fn, fs, state, cracked = out[:, 0], np.hypot(out[:, 1], out[:, 2]), out[:, 3], out[:, 4]
-    intact = state == K.POINT_INTACT
+    intact = state == schema.POINT_INTACT
     # intact points: within the tension cut-off and the Mohr-Coulomb shear limit, force = kn U
     assert np.all(Fn[intact] >= -fnt[intact])
     assert np.all(fs[intact] <= (fs_j + mu * np.maximum(Fn, 0.0))[intact] * (1 + REL))
@@ -61,16 +61,16 @@ def test_return_mapping_stays_inside_the_envelope(rows):
     assert np.all(Fn[~intact] >= 0.0)
     assert np.all(fs[~intact] <= mu[~intact] * Fn[~intact] * (1 + REL))
     # a crack is for good, reported once, in the mode tested first (tension)
-    assert np.all(state[state_in != K.POINT_INTACT] == state_in[state_in != K.POINT_INTACT])
-    assert np.array_equal(cracked == 1, (state_in == K.POINT_INTACT) & ~intact)
-    new_tension = (state_in == K.POINT_INTACT) & (kn * U < -fnt)
-    assert np.all(state[new_tension] == K.POINT_TENSION)
+    assert np.all(state[state_in != schema.POINT_INTACT] == state_in[state_in != schema.POINT_INTACT])
+    assert np.array_equal(cracked == 1, (state_in == schema.POINT_INTACT) & ~intact)
+    new_tension = (state_in == schema.POINT_INTACT) & (kn * U < -fnt)
+    assert np.all(state[new_tension] == schema.POINT_TENSION)
 
 
 def test_cracked_point_without_compression_drops_even_an_underflowing_shear_force():
     """Found by hypothesis: |fs|^2 underflowed below ~1e-154 N and such a force survived."""
-    out = law([[-0.002, 2.5e-209, 0.0, K.POINT_INTACT, 1000.0, 1.0, 1.0, 0.0]])
-    assert out[0, 3] == K.POINT_TENSION and out[0, 0] == 0.0
+    out = law([[-0.002, 2.5e-209, 0.0, schema.POINT_INTACT, 1000.0, 1.0, 1.0, 0.0]])
+    assert out[0, 3] == schema.POINT_TENSION and out[0, 0] == 0.0
     assert out[0, 1] == 0.0
 
 
@@ -80,11 +80,11 @@ def point_forces(sv):
     m = sv.model
     c, w = m.host["bond_const"], m.host["layout"][None, :, 2]
     pf = sv.state.numpy("point_f")[: m.n_bonds]
-    U = pf[..., K.PT_U]
-    kn = np.where(U < 0, c[:, K.BC_KN_T, None], c[:, K.BC_KN, None]) * w
-    state = sv.state.numpy("point_int")[: m.n_bonds, :, K.PI_STATE]
-    return (kn * U, np.hypot(pf[..., K.PT_FS], pf[..., K.PT_FT]), state, c[:, K.BC_FNT, None] * w,
-            c[:, K.BC_FS, None] * w, c[:, K.BC_MU, None])
+    U = pf[..., columns.PT_U]
+    kn = np.where(U < 0, c[:, columns.BC_KN_T, None], c[:, columns.BC_KN, None]) * w
+    state = sv.state.numpy("point_int")[: m.n_bonds, :, columns.PI_STATE]
+    return (kn * U, np.hypot(pf[..., columns.PT_FS], pf[..., columns.PT_FT]), state, c[:, columns.BC_FNT, None] * w,
+            c[:, columns.BC_FS, None] * w, c[:, columns.BC_MU, None])
 
 
 motion = st.tuples(st.floats(-2.0, 2.0), st.floats(-2.0, 2.0), st.floats(-2.0, 2.0),     # v_b / (1e-8 m per step)
@@ -101,7 +101,7 @@ def test_a_driven_bond_never_leaves_the_envelope(name, layout, moves):
     for vx, vy, vz, wx, wy, wz, n in moves:
         drive(sv, n, v_b=1e-8 * np.array([vx, vy, vz]), w_b=1e-5 * np.array([wx, wy, wz]))
         Fn, Fs, state, fnt, fs_j, mu = point_forces(sv)
-        intact = state == K.POINT_INTACT
+        intact = state == schema.POINT_INTACT
         assert np.all(Fn[intact] >= -fnt[intact] * (1 + REL))
         assert np.all(Fs[intact] <= (fs_j + mu * np.maximum(Fn, 0.0))[intact] * (1 + REL))
         carried = np.maximum(Fn, 0.0)                       # the law clips cracked points' tension
@@ -111,7 +111,7 @@ def test_a_driven_bond_never_leaves_the_envelope(name, layout, moves):
     # the bond's resultant normal force never pulls through a fully cracked bond
     if np.all(was_cracked):
         F, _, _ = sv.state.bond_forces(1)
-        n = sv.state.numpy("bond_vec")[0, K.B_N]
+        n = sv.state.numpy("bond_vec")[0, columns.B_N]
         assert F[0] @ n >= -1e-12 * abs(float(fnt.max()))
 
 

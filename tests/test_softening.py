@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import taichi as ti
 
-from taichi_gcm.engine import laws, schema as K
+from taichi_gcm.engine import columns, laws, schema
 from taichi_gcm.engine.builder import slit_points
 from taichi_gcm.engine.fields import vec2
 from taichi_gcm.engine.materials import parameter_set
@@ -62,9 +62,9 @@ def walk(U, slip, wc1=0.0, wc2=0.0, mu=A1.mu, fnc=None, brittle=False):
     path = np.stack([U, ds, np.zeros_like(U)], 1)
     par = np.array([KN, KS, FNT, FS, mu, wc1, wc2, 0.0 if fnc is None else fnc])
     a, p, o = ti.ndarray(ti.f64, path.shape), ti.ndarray(ti.f64, (8,)), ti.ndarray(ti.f64, (len(U), 9))
-    c = ti.ndarray(ti.f64, (1, K.N_BOND_CONST))
-    row = np.zeros((1, K.N_BOND_CONST))
-    row[0, K.BC_WC1], row[0, K.BC_WC2] = wc1, wc2
+    c = ti.ndarray(ti.f64, (1, columns.N_BOND_CONST))
+    row = np.zeros((1, columns.N_BOND_CONST))
+    row[0, columns.BC_WC1], row[0, columns.BC_WC2] = wc1, wc2
     a.from_numpy(path)
     p.from_numpy(par)
     c.from_numpy(row)
@@ -84,11 +84,11 @@ def test_mode_I_force_opening_curve_and_fracture_energy():
     o = walk(-delta, 0.0, wc1=wc1)
     assert np.abs(-o[:, 0] - mode_I_force(delta, wc1)).max() < 1e-9 * FNT
     state = o[:, 3].astype(int)
-    assert set(state[delta < D0]) == {K.POINT_INTACT}
+    assert set(state[delta < D0]) == {schema.POINT_INTACT}
     first = int(np.argmax(o[:, 4]))
-    assert o[:, 4].sum() == 1 and state[first] == K.POINT_TENSION        # one crack, where D would pass 1
-    assert delta[first - 1] < wc1 <= delta[first] and set(state[first:]) == {K.POINT_TENSION}
-    assert set(state[(delta > D0) & (delta < delta[first - 1])]) == {K.POINT_SOFTENING}
+    assert o[:, 4].sum() == 1 and state[first] == schema.POINT_TENSION        # one crack, where D would pass 1
+    assert delta[first - 1] < wc1 <= delta[first] and set(state[first:]) == {schema.POINT_TENSION}
+    assert set(state[(delta > D0) & (delta < delta[first - 1])]) == {schema.POINT_SOFTENING}
     assert np.all(np.diff(o[:first, 5]) >= 0) and o[first, 5] == 1.0      # D grows to 1
     assert o[:, 7].sum() == pytest.approx(G * AREA, rel=1e-6) and o[:, 8].sum() == 0.0
 
@@ -105,7 +105,7 @@ def test_mode_II_force_slip_curve_cohesion_and_friction_energies():
     D = np.clip((s - top / KS) / (wc2 - FS / KS), 0.0, 1.0)
     expected = np.where(s <= top / KS, KS * s, A1.mu * fn + FS * (1 - D))
     assert np.abs(np.hypot(o[:, 1], o[:, 2]) - expected).max() < 1e-9 * FS
-    assert o[:, 4].sum() == 1 and K.POINT_SHEAR in o[:, 3]
+    assert o[:, 4].sum() == 1 and schema.POINT_SHEAR in o[:, 3]
     plastic = s[-1] - A1.mu * fn / KS
     assert o[:, 7].sum() == pytest.approx(G * AREA, rel=1e-6)            # cohesion: G_f2 x area
     assert o[:, 8].sum() == pytest.approx(A1.mu * fn * plastic, rel=1e-6)    # friction: mu Fn x slip
@@ -157,7 +157,7 @@ def test_unloading_is_elastic_and_reclosing_pushes_from_the_reference():
     back = path[k + 1:]
     expected = np.where(back < -wp, KN * (back + wp), np.where(back < 0, 0.0, KN * back))
     assert np.abs(o[k + 1:, 0] - expected).max() < 1e-9 * FNT
-    assert np.all(o[k + 1:, 5] == D) and np.all(o[k + 1:, 3] == K.POINT_SOFTENING)
+    assert np.all(o[k + 1:, 5] == D) and np.all(o[k + 1:, 3] == schema.POINT_SOFTENING)
 
 
 def test_compressive_cap_bounds_the_friction_term_of_intact_points():
@@ -169,7 +169,7 @@ def test_compressive_cap_bounds_the_friction_term_of_intact_points():
         s = np.linspace(0, 1.2 * top / KS, 4001)[1:]
         o = walk(np.full_like(s, fn / KN), s, fnc=fnc)
         first = int(np.argmax(o[:, 4]))
-        assert o[first, 3] == K.POINT_SHEAR
+        assert o[first, 3] == schema.POINT_SHEAR
         assert KS * s[first - 1] <= top < KS * s[first]
         # once cracked, friction on the whole compression (today's cracked point, no cap)
         assert np.hypot(o[-1, 1], o[-1, 2]) == pytest.approx(A1.mu * fn, rel=1e-12)
@@ -219,7 +219,7 @@ def test_sheared_pair_releases_G_f2_times_the_area():
     for _ in range(int(1.15 * (wc2 + FS / KS) / step / 250)):
         sv.step(250)
         F = sv.state.bond_forces(1)[0][0]
-        n = sv.state.numpy("bond_vec")[0, K.B_N]
+        n = sv.state.numpy("bond_vec")[0, columns.B_N]
         shear.append(np.linalg.norm(F - F.dot(n) * n))
     shear = np.array(shear)
     assert shear.max() == pytest.approx(FS, rel=1e-2) and shear[-1] < 1e-6 * FS     # sampled every 250 steps
@@ -249,27 +249,27 @@ def test_slit_fraction_is_as_asked_and_seeded():
     n_bonds, n_points, f = 4000, 5, 0.3
     states = slit_points(n_bonds, n_points, f, seed=7)
     n = states.size
-    k = int(np.count_nonzero(states == K.POINT_SLIT))
+    k = int(np.count_nonzero(states == schema.POINT_SLIT))
     assert abs(k - f * n) < 4 * math.sqrt(n * f * (1 - f))            # binomial, 4 sigma
-    assert set(np.unique(states)) == {K.POINT_INTACT, K.POINT_SLIT}
+    assert set(np.unique(states)) == {schema.POINT_INTACT, schema.POINT_SLIT}
     assert np.array_equal(states, slit_points(n_bonds, n_points, f, seed=7))
     assert not np.array_equal(states, slit_points(n_bonds, n_points, f, seed=8))
-    assert np.all(slit_points(10, 5, 0.0, seed=7) == K.POINT_INTACT)
+    assert np.all(slit_points(10, 5, 0.0, seed=7) == schema.POINT_INTACT)
 
 
 def test_gapped_bonds_left_wholly_unbonded_as_asked():
     n_bonds = 4000
     gapped = np.arange(n_bonds) % 3 != 0
     states = slit_points(n_bonds, 5, 0.0, 3, gapped, 0.4)
-    whole = np.all(states == K.POINT_SLIT, axis=1)
-    assert np.all(states[~gapped] == K.POINT_INTACT) and np.all(whole | (states == K.POINT_INTACT).all(1))
+    whole = np.all(states == schema.POINT_SLIT, axis=1)
+    assert np.all(states[~gapped] == schema.POINT_INTACT) and np.all(whole | (states == schema.POINT_INTACT).all(1))
     n, k = int(gapped.sum()), int(whole.sum())
     assert abs(k - 0.4 * n) < 4 * math.sqrt(n * 0.4 * 0.6)
     # through the builder: a pair 1 um apart is gapped, a touching one is not
     mat = A1.with_(slit_gapped_fraction=1.0)
     for d0, slit in ((2 * R + 1e-6, True), (2 * R, False)):
         sv = make_pair(mat, "gcm5", d0=d0)
-        assert np.all((sv.state.numpy("point_int")[0, :, K.PI_STATE] == K.POINT_SLIT) == slit)
+        assert np.all((sv.state.numpy("point_int")[0, :, columns.PI_STATE] == schema.POINT_SLIT) == slit)
         assert sv.features.bond_law is laws.GCM                 # partial bonding alone: the brittle law
 
 
@@ -277,7 +277,7 @@ def test_slit_points_carry_no_tension_coulomb_friction_only_and_are_no_cracks():
     mat = A1.with_(slit_fraction=0.4, name="slits")
     sv = make_pair(mat, "rings(3,8)", seed=3, energy=True)
     lay = sv.model.host["layout"]
-    slit = sv.state.numpy("point_int")[0, :, K.PI_STATE] == K.POINT_SLIT
+    slit = sv.state.numpy("point_int")[0, :, columns.PI_STATE] == schema.POINT_SLIT
     assert 0 < slit.sum() < len(lay)
     bonded = 1.0 - lay[slit, 2].sum()
     # pulled within strength: only the bonded points carry tension
@@ -295,19 +295,19 @@ def test_slit_points_carry_no_tension_coulomb_friction_only_and_are_no_cracks():
     sv.state.set_velocity([1], [[0.0, 1e-8, 0.0]])
     sv.step(2000)
     pf = sv.state.numpy("point_f")[0]
-    fn = KN * lay[:, 2] * np.clip(pf[:, K.PT_U], 0, None)
-    fs = np.hypot(pf[:, K.PT_FS], pf[:, K.PT_FT])
+    fn = KN * lay[:, 2] * np.clip(pf[:, columns.PT_U], 0, None)
+    fs = np.hypot(pf[:, columns.PT_FS], pf[:, columns.PT_FT])
     assert np.all(fn > 0) and np.allclose(fs, A1.mu * fn, rtol=1e-9)
     assert sum(sv.crack_counts()) == int((~slit).sum())
-    assert np.all(sv.state.numpy("point_int")[0, slit, K.PI_STATE] == K.POINT_SLIT)
+    assert np.all(sv.state.numpy("point_int")[0, slit, columns.PI_STATE] == schema.POINT_SLIT)
     assert sv.energy()["friction_points"] > 0
 
 
 def test_readers_of_point_states_do_not_count_slits_or_softening_points_as_cracks():
     from taichi_gcm.render.vtk_out import particle_damage
     bonds = np.array([[0, 1], [1, 2]])
-    states = np.array([[K.POINT_SLIT, K.POINT_SOFTENING, K.POINT_TENSION, 0],
-                       [K.POINT_SHEAR, K.POINT_SLIT, K.POINT_SLIT, 0]], np.int8)
+    states = np.array([[schema.POINT_SLIT, schema.POINT_SOFTENING, schema.POINT_TENSION, 0],
+                       [schema.POINT_SHEAR, schema.POINT_SLIT, schema.POINT_SLIT, 0]], np.int8)
     np.testing.assert_allclose(particle_damage(bonds, states, 3), [1 / 4, 2 / 8, 1 / 4])
 
 

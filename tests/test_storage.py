@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from taichi_gcm.labtests import checkpoint as C
-from taichi_gcm.engine import schema as K
+from taichi_gcm.engine import schema
 from taichi_gcm.errors import InputError
 from taichi_gcm.engine.materials import parameter_set
 from taichi_gcm.engine.model import is_field
@@ -46,7 +46,7 @@ def test_fields_and_ndarrays_give_the_same_bits(tiny, layout):
     for storage, order in (("ndarray", None), ("fields", "aos"), ("fields", "soa")):
         _, sv = uniaxial(tiny, storage, layout, order)
         sv.step(600)
-        assert all(is_field(sv.state.nd[k]) == (storage == "fields") for k in K.HOT_STATE)
+        assert all(is_field(sv.state.nd[k]) == (storage == "fields") for k in schema.HOT_STATE)
         runs[storage, order] = snapshot(sv)
     ref = runs["ndarray", None]
     assert sum(ref["counts"]) > 0 and ref["rebuilds"] > 1     # the run reached cracks and rebuilds
@@ -96,13 +96,13 @@ def test_a_dropped_scenes_fields_serve_the_next_scene_of_the_same_shapes(tiny):
     _, first = uniaxial(tiny, "fields")
     first.step(300)
     expected = snapshot(first)
-    used = {k: first.state.nd[k] for k in K.HOT_STATE}
+    used = {k: first.state.nd[k] for k in schema.HOT_STATE}
     del first
     gc.collect()
     _, again = uniaxial(tiny, "fields")
     again.step(300)
-    assert all(again.state.nd[k] is used[k] for k in K.HOT_STATE)     # the very same fields
+    assert all(again.state.nd[k] is used[k] for k in schema.HOT_STATE)     # the very same fields
     assert_same(expected, snapshot(again))                           # refilled: the same run again
     _, alongside = uniaxial(tiny, "fields")                          # both alive: a new set
     alongside.step(1)
-    assert all(alongside.state.nd[k] is not used[k] for k in K.HOT_STATE)
+    assert all(alongside.state.nd[k] is not used[k] for k in schema.HOT_STATE)

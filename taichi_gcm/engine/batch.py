@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from taichi_gcm.engine import schema as S
+from taichi_gcm.engine import columns, schema
 from taichi_gcm.engine.model import Model, allocate
 from taichi_gcm.engine.solver import Solver
 from taichi_gcm.errors import InputError
@@ -55,7 +55,7 @@ def check_batchable(models) -> None:
     _same(models, "damping alpha", lambda m: m.alpha)
     _same(models, "blow-up threshold max_move", lambda m: m.max_move)
     _same(models, "local-point layout", lambda m: m.host["layout"])
-    _same(models, "contact material (E_c, eta, mu)", lambda m: tuple(m.nd["contact_const"].to_numpy()[:S.CC_SKIN]))
+    _same(models, "contact material (E_c, eta, mu)", lambda m: tuple(m.nd["contact_const"].to_numpy()[:columns.CC_SKIN]))
     for k, m in enumerate(models):
         if m.features.energy:
             raise InputError(f"batch: scene {k} has the energy budget on; its sums would be the whole batch's")
@@ -92,7 +92,7 @@ def merge(models) -> tuple[Model, dict]:
     for k in ("wall_geom", "wall_const"):
         arrays[k] = rows(nd[k], nw) if W else nd[k][0]
     contact = nd["contact_const"][0].copy()
-    contact[S.CC_SKIN] = min(float(c[S.CC_SKIN]) for c in nd["contact_const"])    # any skin: same bits
+    contact[columns.CC_SKIN] = min(float(c[columns.CC_SKIN]) for c in nd["contact_const"])    # any skin: same bits
     arrays["contact_const"] = contact
     host = {}
     for key in PER_PARTICLE:
@@ -110,7 +110,7 @@ def merge(models) -> tuple[Model, dict]:
     m0 = models[0]
     info = dict(critical_dt=min(m.info["critical_dt"] for m in models),
                 log_capacity=sum(m.info["log_capacity"] for m in models),
-                dt_safety=m0.info["dt_safety"], skin=float(contact[S.CC_SKIN]), contact_order="index",
+                dt_safety=m0.info["dt_safety"], skin=float(contact[columns.CC_SKIN]), contact_order="index",
                 batch=len(models))
     model = Model(mode=m0.mode, dt=m0.dt, alpha=m0.alpha, max_move=m0.max_move,
                   n_particles=int(off["particles"][-1]), n_bonds=M, n_points=m0.n_points, n_walls=W,
@@ -139,7 +139,7 @@ class Batch:
             self.solver.step(n)
         except BlowUpError as exc:
             flags = self.solver.state.nd["flags"].to_numpy()
-            i = int(flags[S.FL_BLOW_PARTICLE])
+            i = int(flags[columns.FL_BLOW_PARTICLE])
             k = int(np.searchsorted(self.offsets["particles"], i, side="right") - 1)
             raise BlowUpError(f"scene {k} of the batch (its particle {i - int(self.offsets['particles'][k])}): "
                               f"{exc}") from None
@@ -149,7 +149,7 @@ class Batch:
         (each scene's record asks for its crack counts)."""
         step = self.solver.state.step
         if self._states[0] != step:
-            self._states = (step, self.solver.state.numpy("point_int")[..., S.PI_STATE])
+            self._states = (step, self.solver.state.numpy("point_int")[..., columns.PI_STATE])
         return self._states[1]
 
     def view(self, k: int) -> "SceneView":
@@ -193,7 +193,7 @@ class SceneView:
         """(tension, shear) cracked points of this scene, from its points' states (the kernel's
         counters are the batch's)."""
         state = self.batch.point_states()[self._bonds]
-        return int(np.count_nonzero(state == S.POINT_TENSION)), int(np.count_nonzero(state == S.POINT_SHEAR))
+        return int(np.count_nonzero(state == schema.POINT_TENSION)), int(np.count_nonzero(state == schema.POINT_SHEAR))
 
     def cracks(self) -> np.ndarray:
         """This scene's crack events, its own bond numbers, sorted as ``Solver.cracks``."""

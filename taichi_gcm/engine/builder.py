@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from taichi_gcm.engine import schema as K
+from taichi_gcm.engine import columns, schema
 from taichi_gcm.engine.backend import ensure_init
 from taichi_gcm.errors import InputError
 from taichi_gcm.engine.features import Features
@@ -186,7 +186,7 @@ class ModelBuilder:
         walls = self._walls
         W = len(walls)
         E_ref = material.E_compression if material is not None else None
-        wall_const = np.zeros((max(W, 1), K.N_WALL_CONST))
+        wall_const = np.zeros((max(W, 1), columns.N_WALL_CONST))
         for i, w in enumerate(walls):
             E = w["modulus"] if w["modulus"] is not None else E_ref
             if E is None:
@@ -203,7 +203,7 @@ class ModelBuilder:
         if W:
             # walls: a particle may press on two at once (a platen and a membrane panel), each
             # adding 2 k_w with k_w = factor E pi r, as the quasi-static mass scaling counts them
-            kmods = np.sort(wall_const[:W, K.WC_KMOD])[::-1]
+            kmods = np.sort(wall_const[:W, columns.WC_KMOD])[::-1]
             wall_kt = 2.0 * kmods[:2].sum() * np.pi * r
             contact_kt = wall_kt if contact_kt is None else contact_kt + wall_kt
         crit = critical_dt(mass, inertia, const, incidence, start, kind, contact_kt)
@@ -227,7 +227,7 @@ class ModelBuilder:
             particle_kind=kind,
             csr=np.concatenate([start, incidence]).astype(np.int32),
             bond_ab=bonds.astype(np.int32) if M else np.zeros((1, 2), np.int32),
-            bond_const=np.ascontiguousarray((const if M else np.zeros((1, K.N_BOND_CONST)))[:, :K.columns_used("bond_const", features)]),
+            bond_const=np.ascontiguousarray((const if M else np.zeros((1, columns.N_BOND_CONST)))[:, :schema.columns_used("bond_const", features)]),
             layout=lay,
             wall_geom=np.stack([host["wall_n"], host["wall_e1"], host["wall_e2"]], 1),
             wall_const=wall_const,
@@ -253,7 +253,7 @@ class ModelBuilder:
         N = len(x)
         if not self._bond_sets:
             lay = parse_layout("pcm")
-            return (np.zeros((0, 2), np.int64), np.zeros((0, K.N_BOND_CONST)), np.zeros((1, 3)),
+            return (np.zeros((0, 2), np.int64), np.zeros((0, columns.N_BOND_CONST)), np.zeros((1, 3)),
                     np.zeros((1, 3)), lay, "pcm", None, np.zeros((0, len(lay)), np.int32))
         all_pairs, consts, ns, ss, slits = [], [], [], [], []
         material = self._bond_sets[0][1]
@@ -299,12 +299,12 @@ def slit_points(n_bonds: int, n_points: int, fraction: float, seed: int, gapped=
     flagged in ``gapped`` (n_bonds,) bool wholly unbonded with probability ``gapped_fraction``,
     drawn from ``seed`` (the scene's) on a stream of its own; all POINT_INTACT when both
     fractions are 0 (no draw at all: the brittle scenes are untouched)."""
-    states = np.full((n_bonds, n_points), K.POINT_INTACT, np.int32)
+    states = np.full((n_bonds, n_points), schema.POINT_INTACT, np.int32)
     if fraction > 0 or gapped_fraction > 0:
         rng = np.random.default_rng((int(seed), SLIT_STREAM))
-        states[rng.random((n_bonds, n_points)) < fraction] = K.POINT_SLIT
+        states[rng.random((n_bonds, n_points)) < fraction] = schema.POINT_SLIT
         if gapped is not None:
-            states[np.asarray(gapped, bool) & (rng.random(n_bonds) < gapped_fraction)] = K.POINT_SLIT
+            states[np.asarray(gapped, bool) & (rng.random(n_bonds) < gapped_fraction)] = schema.POINT_SLIT
     return states
 
 
@@ -318,8 +318,8 @@ def bond_stiffness_sums(const, incidence, start):
         return kt, kth
     degree = np.diff(start)
     e, side = incidence >> 1, incidence & 1
-    kt_code = const[e, K.BC_KT]
-    kth_code = np.where(side == 1, const[e, K.BC_KTH_B], const[e, K.BC_KTH_A])
+    kt_code = const[e, columns.BC_KT]
+    kth_code = np.where(side == 1, const[e, columns.BC_KTH_B], const[e, columns.BC_KTH_A])
     for k in range(int(degree.max())):
         rows = np.nonzero(degree > k)[0]
         kt[rows] += kt_code[start[rows] + k]
@@ -337,8 +337,8 @@ def critical_dt(mass, inertia, const, incidence, start, kind, contact_kt=None) -
         e = incidence >> 1
         side = incidence & 1
         owner = np.repeat(np.arange(len(start) - 1), np.diff(start))
-        kt = np.bincount(owner, const[e, K.BC_KT], minlength=n)
-        kth = np.bincount(owner, np.where(side == 1, const[e, K.BC_KTH_B], const[e, K.BC_KTH_A]), minlength=n)
+        kt = np.bincount(owner, const[e, columns.BC_KT], minlength=n)
+        kth = np.bincount(owner, np.where(side == 1, const[e, columns.BC_KTH_B], const[e, columns.BC_KTH_A]), minlength=n)
     if contact_kt is not None:
         kt = kt + contact_kt
     free = (kind == 0) & (kt > 0)

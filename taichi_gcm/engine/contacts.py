@@ -28,9 +28,9 @@ import taichi as ti
 
 from taichi_gcm.engine.fields import STORAGES, f64, nd_f, nd_f2, nd_i, nd_i2, nd_v3_2, vec3
 from taichi_gcm.engine.laws import rotate_vector, unbonded_force, unbonded_stiffness
-from taichi_gcm.engine.schema import (CC_E, CC_ETA, CC_MU, CC_SKIN, CV_E, CV_F, CV_FS, CV_K, CV_MI, CV_MJ, CV_N, FL_CONTACT_OVERFLOW,
-                     FL_FROZEN, FL_N_CONTACTS, P_V, P_W, P_X, P_XREF, PC_R, W_X, W_XREF, WC_HALF1, WC_HALF2,
-                     WG_E1, WG_E2, WG_N)
+from taichi_gcm.engine.columns import (CC_E, CC_ETA, CC_MU, CC_SKIN, CV_E, CV_F, CV_FS, CV_K, CV_MI, CV_MJ,
+                                       CV_N, FL_CONTACT_OVERFLOW, FL_FROZEN, FL_N_CONTACTS, PC_R, P_V, P_W,
+                                       P_X, P_XREF, WC_HALF1, WC_HALF2, WG_E1, WG_E2, WG_N, W_X, W_XREF)
 
 
 @ti.func

@@ -33,7 +33,7 @@ import dataclasses
 import numpy as np
 import taichi as ti
 
-from taichi_gcm.engine import schema as S
+from taichi_gcm.engine import columns, schema
 from taichi_gcm.engine.fields import STORAGES, f64, nd_f, nd_f2, nd_i, nd_i2, nd_v3_2, vec2
 from taichi_gcm.engine.walls import last_step_edge_work, touch
 from taichi_gcm.engine.laws import spring_energy, unbonded_stiffness, wall_contact
@@ -55,7 +55,7 @@ TERMS = ("boundary_work", "panel_edge_work", "wall_host_work", "mass_scaling", "
 
 @ti.func
 def _point_energy(law: ti.template(), consts, w, U, e, j, dt, state, bond_const: ti.template(), point_f: ti.template()):
-    fn, _, _, _, energy = law.point(consts, w, U, vec2(point_f[e, j, S.PT_FS], point_f[e, j, S.PT_FT]), 0.0, 0.0,
+    fn, _, _, _, energy = law.point(consts, w, U, vec2(point_f[e, j, columns.PT_FS], point_f[e, j, columns.PT_FT]), 0.0, 0.0,
                                     dt, state)
     return fn, energy
 
@@ -64,9 +64,9 @@ def _point_energy(law: ti.template(), consts, w, U, e, j, dt, state, bond_const:
 def _point_energy_history(law: ti.template(), consts, w, U, e, j, dt, state, bond_const: ti.template(),
                           point_f: ti.template()):
     h = vec2(0.0, 0.0)
-    if state == S.POINT_SOFTENING:
-        h = vec2(point_f[e, j, S.PT_D], point_f[e, j, S.PT_WP])
-    fn, _, _, _, energy, _ = law.point(consts, w, U, vec2(point_f[e, j, S.PT_FS], point_f[e, j, S.PT_FT]), 0.0,
+    if state == schema.POINT_SOFTENING:
+        h = vec2(point_f[e, j, columns.PT_D], point_f[e, j, columns.PT_WP])
+    fn, _, _, _, energy, _ = law.point(consts, w, U, vec2(point_f[e, j, columns.PT_FS], point_f[e, j, columns.PT_FT]), 0.0,
                                        0.0, dt, state, h, U, bond_const, e)
     return fn, energy
 
@@ -102,47 +102,47 @@ def make_stored(hot):
                         e = code >> 1
                         consts = features.bond_law.load(bond_const, e)
                         for j in range(layout.shape[0]):
-                            state = point_int[e, j, S.PI_STATE]
-                            U = point_f[e, j, S.PT_U]
-                            fn, energy = point_energy(features.bond_law, consts, layout[j, S.LY_W], U, e, j, dt,
+                            state = point_int[e, j, columns.PI_STATE]
+                            U = point_f[e, j, columns.PT_U]
+                            fn, energy = point_energy(features.bond_law, consts, layout[j, columns.LY_W], U, e, j, dt,
                                                       state, bond_const, point_f)
                             fn_all += ti.max(fn, 0.0)
-                            if state == S.POINT_INTACT or state == S.POINT_SOFTENING:
+                            if state == schema.POINT_INTACT or state == schema.POINT_SOFTENING:
                                 intact += energy[2]
                             else:
                                 cracked += energy[2]
                                 if U < gaps[e]:
                                     fn_gap += ti.max(fn, 0.0)
             if ti.static(features.contacts):
-                ri = particle_const[i, S.PC_R]
+                ri = particle_const[i, columns.PC_R]
                 for k in range(contact_csr[i], contact_csr[i + 1]):
                     code = contact_csr[n_particles + 1 + k]
                     if code & 1 == 0:
                         c = code >> 1
                         j = contact_pair[c, 1]
-                        rj = particle_const[j, S.PC_R]
-                        ov = ri + rj - (particle[j, S.P_X] - particle[i, S.P_X]).norm()
+                        rj = particle_const[j, columns.PC_R]
+                        ov = ri + rj - (particle[j, columns.P_X] - particle[i, columns.P_X]).norm()
                         if ov > 0.0:
-                            kn, ks = unbonded_stiffness(contact_const[S.CC_E], contact_const[S.CC_ETA], ri, rj)
+                            kn, ks = unbonded_stiffness(contact_const[columns.CC_E], contact_const[columns.CC_ETA], ri, rj)
                             fs_sq = 0.0
-                            if contact_vec[c, S.CV_N].norm_sqr() > 0.0:
-                                fs_sq = contact_vec[c, S.CV_FS].norm_sqr()
+                            if contact_vec[c, columns.CV_N].norm_sqr() > 0.0:
+                                fs_sq = contact_vec[c, columns.CV_FS].norm_sqr()
                             contacts += spring_energy(kn * ov, fs_sq, kn, ks)
             if ti.static(features.walls):
-                x, r = particle[i, S.P_X], particle_const[i, S.PC_R]
+                x, r = particle[i, columns.P_X], particle_const[i, columns.PC_R]
                 n_cand = (wall_lists.shape[0] - n_walls - n_particles - 2) // 2
                 base = n_walls + 1 + n_cand
                 for k in range(wall_lists[base + i], wall_lists[base + i + 1]):
                     w = wall_lists[base + n_particles + 1 + k]
-                    ov, weight = touch(x, r, w, wall[w, S.W_X], wall_geom, wall_const)
+                    ov, weight = touch(x, r, w, wall[w, columns.W_X], wall_geom, wall_const)
                     if ov > 0.0 and weight > 0.0:
-                        fn, kw = wall_contact(ov, wall_const[w, S.WC_KMOD], r)
+                        fn, kw = wall_contact(ov, wall_const[w, columns.WC_KMOD], r)
                         walls += weight * spring_energy(fn, 0.0, kw, 0.0)
                         if ti.static(features.energy):
-                            approach = (wall[w, S.W_V] - particle[i, S.P_V]).dot(wall_geom[w, S.WG_N]) * dt
+                            approach = (wall[w, columns.W_V] - particle[i, columns.P_V]).dot(wall_geom[w, columns.WG_N]) * dt
                             half += 0.5 * weight * fn * approach
                     if ti.static(features.energy):
-                        edge += last_step_edge_work(x, particle[i, S.P_V], r, ov, weight, w, dt, wall, wall_geom,
+                        edge += last_step_edge_work(x, particle[i, columns.P_V], r, ov, weight, w, dt, wall, wall_geom,
                                                     wall_const)
             out[i, E_INTACT] = intact
             out[i, E_CRACKED] = cracked
@@ -169,7 +169,7 @@ def stored_energy(solver, features=None) -> np.ndarray:
     out = ti.ndarray(f64, shape=(m.n_particles, N_STORED))
     gaps = ti.ndarray(f64, shape=(max(m.n_bonds, 1),))
     if m.n_bonds:
-        gaps.from_numpy(np.ascontiguousarray(m.host["bond_const"][:, S.BC_GAP]))
+        gaps.from_numpy(np.ascontiguousarray(m.host["bond_const"][:, columns.BC_GAP]))
     STORED[solver.storage](mn["bond_const"], mn["layout"], mn["particle_const"], mn["csr"], mn["wall_geom"],
                            mn["wall_const"], mn["contact_const"], m.dt, features or solver.features, sn["particle"],
                            sn["point_f"], sn["point_int"], sn["wall"], sn["contact_pair"], sn["contact_vec"],
@@ -199,8 +199,8 @@ def add_host_work(solver, before: np.ndarray) -> None:
     after = wall_terms(solver)
     energy, edge, half = (after - before).T
     data = solver.state.nd["particle"].to_numpy()
-    data[:, S.P_EW, 0] -= edge
-    data[:, S.P_EW, 1] += energy - half
+    data[:, columns.P_EW, 0] -= edge
+    data[:, columns.P_EW, 1] += energy - half
     solver.state.nd["particle"].from_numpy(data)
 
 
@@ -230,7 +230,7 @@ def start(solver) -> None:
         return
     e0 = stored_energy(solver)[:, :FN_ALL].sum(axis=1)
     data = solver.state.nd["particle"].to_numpy()
-    data[:, S.P_E0, 0] = e0
+    data[:, columns.P_E0, 0] = e0
     solver.state.nd["particle"].from_numpy(data)
 
 
@@ -241,31 +241,31 @@ def budget(solver, stored=None) -> dict:
     check_energy(solver.model)
     m, st = solver.model, solver.state
     part = st.nd["particle"].to_numpy()[: m.n_particles]
-    bond = st.nd["bond_vec"].to_numpy()[: m.n_bonds, S.B_E] if m.n_bonds else np.zeros((0, 3))
+    bond = st.nd["bond_vec"].to_numpy()[: m.n_bonds, columns.B_E] if m.n_bonds else np.zeros((0, 3))
     dt = m.dt
     load = st.nd["wall_load"].to_numpy()[: m.n_walls]
     wall = st.nd["wall"].to_numpy()[: m.n_walls]
     normal = m.host["wall_n"][: m.n_walls]
     # the accumulated work pairs each step's forces with the travel to the middle of the
     # next step; the stored energies are those of the end of the step: add the last half step
-    half = 0.5 * dt * float(np.sum(load[:, S.WL_FORCE] * np.einsum("ij,ij->i", wall[:, S.W_V], normal))) \
+    half = 0.5 * dt * float(np.sum(load[:, columns.WL_FORCE] * np.einsum("ij,ij->i", wall[:, columns.W_V], normal))) \
         if m.n_walls else 0.0
     driven = m.host["kind"] != 0
-    half -= 0.5 * dt * float(np.sum(part[driven, S.P_F] * part[driven, S.P_V]) +
-                             np.sum(part[driven, S.P_M] * part[driven, S.P_W]))
-    work = (float(load[:, S.WL_WORK].sum()) if m.n_walls else 0.0) + float(part[:, S.P_E0, 1].sum()) + half
+    half -= 0.5 * dt * float(np.sum(part[driven, columns.P_F] * part[driven, columns.P_V]) +
+                             np.sum(part[driven, columns.P_M] * part[driven, columns.P_W]))
+    work = (float(load[:, columns.WL_WORK].sum()) if m.n_walls else 0.0) + float(part[:, columns.P_E0, 1].sum()) + half
     stored = stored_energy(solver) if stored is None else stored
     e = stored[:, :FN_ALL].sum(axis=0)
     # the step kernel counts a step's panel-edge work at the start of the next one: add the last step's
-    edge = float(part[:, S.P_EW, 0].sum() + stored[:, W_EDGE].sum())
-    host = float(part[:, S.P_EW, 1].sum())
-    rescaled = float(part[:, S.P_EW, 2].sum())
+    edge = float(part[:, columns.P_EW, 0].sum() + stored[:, W_EDGE].sum())
+    host = float(part[:, columns.P_EW, 1].sum())
+    rescaled = float(part[:, columns.P_EW, 2].sum())
     out = dict(boundary_work=work, panel_edge_work=edge, wall_host_work=host, mass_scaling=rescaled,
                strain_intact=float(e[E_INTACT]), strain_cracked=float(e[E_CRACKED]),
                strain_contacts=float(e[E_CONTACTS]), strain_walls=float(e[E_WALLS]),
-               strain_initial=float(part[:, S.P_E0, 0].sum()), kinetic=float(part[:, S.P_E, 1].sum()),
-               damping=float(part[:, S.P_E, 0].sum()), friction_points=float(bond[:, 1].sum()),
-               friction_contacts=float(part[:, S.P_E, 2].sum()), released=float(bond[:, 0].sum()))
+               strain_initial=float(part[:, columns.P_E0, 0].sum()), kinetic=float(part[:, columns.P_E, 1].sum()),
+               damping=float(part[:, columns.P_E, 0].sum()), friction_points=float(bond[:, 1].sum()),
+               friction_contacts=float(part[:, columns.P_E, 2].sum()), released=float(bond[:, 0].sum()))
     accounted = (out["strain_intact"] + out["strain_cracked"] + out["strain_contacts"] + out["strain_walls"]
                  - out["strain_initial"] + out["kinetic"] + out["damping"] + out["friction_points"]
                  + out["friction_contacts"] + out["released"])

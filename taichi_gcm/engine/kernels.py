@@ -31,7 +31,14 @@ import inspect
 
 import taichi as ti
 
-from taichi_gcm.engine.schema import *  # noqa: F401,F403  (column constants, declared in schema.py)
+from taichi_gcm.engine.columns import (BC_RB, B_E, B_F, B_MA, B_MB, B_N, B_S, CC_SKIN, CV_E, CV_F, CV_K,
+                                       CV_MI, CV_MJ, FL_BLOW_KIND, FL_BLOW_PARTICLE, FL_BLOW_STEP, FL_FROZEN,
+                                       FL_LOG_COUNT, FL_LOG_OVERFLOW, FL_OVERRUN, FL_REBUILD, FL_TENSION,
+                                       PC_INERTIA, PC_KTH_BONDS, PC_KT_BONDS, PC_MASS, PC_R, PI_STATE,
+                                       PI_STEP, PT_D, PT_FS, PT_FT, PT_U, PT_WP, P_E, P_E0, P_EW, P_F,
+                                       P_FEXT, P_M, P_V, P_W, P_X, P_XREF, WC_KMOD, WG_N, W_X)
+from taichi_gcm.engine.schema import (BLOW_BOND, BLOW_NAN, BLOW_RUNAWAY, BLOW_UNRESISTED, HOT_MODEL,
+                                      HOT_STATE, POINT_INTACT, POINT_SOFTENING, POINT_TENSION)
 from taichi_gcm.engine.contacts import contact_phase
 from taichi_gcm.engine.fields import STORAGES, f64, nd_f, nd_f2, nd_i, nd_i2, nd_v3_2, vec2, vec3, vec6
 from taichi_gcm.engine.laws import damped_increment, damping_work, rotate_frame, scaled_mass, wall_contact

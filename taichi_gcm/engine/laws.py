@@ -29,7 +29,7 @@ from typing import Callable
 import numpy as np
 import taichi as ti
 
-from taichi_gcm.engine import schema as S
+from taichi_gcm.engine import columns, schema
 from taichi_gcm.engine.fields import f64, vec2, vec3
 from taichi_gcm.engine.softening import softening_normal_force, softening_point_law
 from taichi_gcm.engine.wall_laws import panel_edge_work, panel_weight, wall_contact, wall_overlap  # noqa: F401
@@ -96,14 +96,14 @@ def point_law(U: f64, fs: vec2, state: ti.i32, kn_j: f64, fnt_j: f64, fs_j: f64,
     """
     Fn = kn_j * U
     cracked_now = 0
-    if state == S.POINT_INTACT:
+    if state == schema.POINT_INTACT:
         if Fn < -fnt_j:
-            state = S.POINT_TENSION
+            state = schema.POINT_TENSION
             cracked_now = 1
         elif fs.norm() > fs_j + mu * ti.max(Fn, 0.0):
-            state = S.POINT_SHEAR
+            state = schema.POINT_SHEAR
             cracked_now = 1
-    if state != S.POINT_INTACT:
+    if state != schema.POINT_INTACT:
         if ti.static(surface):
             Fn = kn_j * (U - gap)
         Fn = ti.max(Fn, 0.0)
@@ -137,16 +137,16 @@ def normal_stiffness_bilinear(U: f64, w: f64, kn: f64, kn_t: f64) -> f64:
 def gcm_load(bond_const: ti.template(), e):
     """Bond e's constants the GCM point law reads, loaded once per bond:
     (Kn, Kn tension, Ks, Fnt, Fs, mu) [N/m, N/m, N/m, N, N, -]."""
-    return ti.Vector([bond_const[e, S.BC_KN], bond_const[e, S.BC_KN_T], bond_const[e, S.BC_KS],
-                      bond_const[e, S.BC_FNT], bond_const[e, S.BC_FS], bond_const[e, S.BC_MU]], f64)
+    return ti.Vector([bond_const[e, columns.BC_KN], bond_const[e, columns.BC_KN_T], bond_const[e, columns.BC_KS],
+                      bond_const[e, columns.BC_FNT], bond_const[e, columns.BC_FS], bond_const[e, columns.BC_MU]], f64)
 
 
 @ti.func
 def gcm_surface_load(bond_const: ti.template(), e):
     """``gcm_load`` and the bond's initial surface gap [m] (``cracked_contact = "surface"``)."""
-    return ti.Vector([bond_const[e, S.BC_KN], bond_const[e, S.BC_KN_T], bond_const[e, S.BC_KS],
-                      bond_const[e, S.BC_FNT], bond_const[e, S.BC_FS], bond_const[e, S.BC_MU],
-                      bond_const[e, S.BC_GAP]], f64)
+    return ti.Vector([bond_const[e, columns.BC_KN], bond_const[e, columns.BC_KN_T], bond_const[e, columns.BC_KS],
+                      bond_const[e, columns.BC_FNT], bond_const[e, columns.BC_FS], bond_const[e, columns.BC_MU],
+                      bond_const[e, columns.BC_GAP]], f64)
 
 
 @ti.func
@@ -183,7 +183,7 @@ def _gcm_point(c, w: f64, U: f64, fs_old: vec2, vs: f64, vt: f64, dt: f64, state
     released, slipped = 0.0, 0.0
     if cracked:                                    # rare: the divisions only where needed
         released = spring_energy(kn_j * U, fs.norm_sqr(), kn_j, ks_j) - spring_energy(Fn, fs_new.norm_sqr(), kn_j, ks_j)
-    elif state != S.POINT_INTACT:
+    elif state != schema.POINT_INTACT:
         if fs.norm_sqr() > fs_new.norm_sqr() and ks_j > 0.0:      # it slid
             # the force before the step times the slip (what the trial spring could not
             # hold): the particles' work pairs that force with the step's travel
@@ -233,14 +233,14 @@ def gcm_constants(material, r_a, r_b, d0, layout) -> np.ndarray:
     ksr2 = ks * rb ** 2 * np.sum(layout[:, 2] * (layout[:, 0] ** 2 + layout[:, 1] ** 2))
     d_ac = np.abs(0.5 * (r_a - r_b + d0))
     d_bc = np.abs(d0 - d_ac)
-    c = np.zeros((len(d0), S.N_BOND_CONST))
-    c[:, S.BC_KN], c[:, S.BC_KN_T], c[:, S.BC_KS] = kn, kn_t, ks
-    c[:, S.BC_FNT], c[:, S.BC_FS] = material.sigma_t * area, material.tau * area
-    c[:, S.BC_MU], c[:, S.BC_RB] = material.mu, rb
-    c[:, S.BC_KT] = 2.0 * (np.maximum(kn, kn_t) + ks)                          # eq. 18
-    c[:, S.BC_KTH_A] = ks * d_ac ** 2 + ks * d_ac * d_bc + 2 * ksr2 + 2 * knr2
-    c[:, S.BC_KTH_B] = ks * d_bc ** 2 + ks * d_ac * d_bc + 2 * ksr2 + 2 * knr2
-    c[:, S.BC_GAP] = np.maximum(d0 - (r_a + r_b), 0.0)                         # cracked_contact "surface"
+    c = np.zeros((len(d0), columns.N_BOND_CONST))
+    c[:, columns.BC_KN], c[:, columns.BC_KN_T], c[:, columns.BC_KS] = kn, kn_t, ks
+    c[:, columns.BC_FNT], c[:, columns.BC_FS] = material.sigma_t * area, material.tau * area
+    c[:, columns.BC_MU], c[:, columns.BC_RB] = material.mu, rb
+    c[:, columns.BC_KT] = 2.0 * (np.maximum(kn, kn_t) + ks)                          # eq. 18
+    c[:, columns.BC_KTH_A] = ks * d_ac ** 2 + ks * d_ac * d_bc + 2 * ksr2 + 2 * knr2
+    c[:, columns.BC_KTH_B] = ks * d_bc ** 2 + ks * d_ac * d_bc + 2 * ksr2 + 2 * knr2
+    c[:, columns.BC_GAP] = np.maximum(d0 - (r_a + r_b), 0.0)                         # cracked_contact "surface"
     return c
 
 
@@ -289,8 +289,8 @@ class BondLaw:
     history: bool = False
 
 
-CRACKED_CONTACTS = S.CRACKED_CONTACTS
-_GCM_COLUMNS = tuple(c.name for c in S.BY_NAME["bond_const"].columns)
+CRACKED_CONTACTS = schema.CRACKED_CONTACTS
+_GCM_COLUMNS = tuple(c.name for c in schema.BY_NAME["bond_const"].columns)
 GCM = BondLaw("gcm", _GCM_COLUMNS, gcm_constants, gcm_load, gcm_point, gcm_closed_forms)
 GCM_BILINEAR = BondLaw("gcm-bilinear", _GCM_COLUMNS, gcm_constants, gcm_load, gcm_bilinear_point, gcm_closed_forms)
 GCM_SURFACE = BondLaw("gcm-surface", _GCM_COLUMNS, gcm_constants, gcm_surface_load, gcm_surface_point,
@@ -307,11 +307,11 @@ def _softening_load(bond_const: ti.template(), e, surface: ti.template(), cap: t
     are read by the point law only where a point yields (softening.softening_point_law)."""
     gap, fnc = 0.0, 0.0
     if ti.static(surface):
-        gap = bond_const[e, S.BC_GAP]
+        gap = bond_const[e, columns.BC_GAP]
     if ti.static(cap):
-        fnc = bond_const[e, S.BC_FNC]
-    return ti.Vector([bond_const[e, S.BC_KN], bond_const[e, S.BC_KN_T], bond_const[e, S.BC_KS],
-                      bond_const[e, S.BC_FNT], bond_const[e, S.BC_FS], bond_const[e, S.BC_MU], gap, fnc], f64)
+        fnc = bond_const[e, columns.BC_FNC]
+    return ti.Vector([bond_const[e, columns.BC_KN], bond_const[e, columns.BC_KN_T], bond_const[e, columns.BC_KS],
+                      bond_const[e, columns.BC_FNT], bond_const[e, columns.BC_FS], bond_const[e, columns.BC_MU], gap, fnc], f64)
 
 
 @ti.func
@@ -329,7 +329,7 @@ def _softening_point(c, w: f64, U: f64, fs_old: vec2, vs: f64, vt: f64, dt: f64,
         U, fs, fs_old, state, h, kn_j, ks_j, w * c[3], w * c[4], c[5], w * c[7], c[6], bond_const, e, surface, cap)
     stored = spring_energy(Fn, fs_new.norm_sqr(), kn_j, ks_j)
     released = lost[0]
-    if cracked != 0 and state_new == S.POINT_TENSION:           # rare; dropped where unused
+    if cracked != 0 and state_new == schema.POINT_TENSION:           # rare; dropped where unused
         kn_b = normal_stiffness(U_before, w, c[0], c[1])
         before = spring_energy(softening_normal_force(U_before, h[1], kn_b), fs_old.norm_sqr(), kn_b, ks_j)
         released = ti.sqrt(before * (released + stored)) - stored
@@ -340,10 +340,10 @@ def softening_constants(material, r_a, r_b, d0, layout) -> np.ndarray:
     """``gcm_constants`` and the softening law's: ``w_c1 = 2 G_f1 / sigma_t``,
     ``w_c2 = 2 G_f2 / tau`` [m], ``Fnc = sigma_c pi Rb^2`` [N] (with a cap)."""
     c = gcm_constants(material, r_a, r_b, d0, layout)
-    c[:, S.BC_WC1] = 2.0 * material.G_f1 / material.sigma_t
-    c[:, S.BC_WC2] = 2.0 * material.G_f2 / material.tau
+    c[:, columns.BC_WC1] = 2.0 * material.G_f1 / material.sigma_t
+    c[:, columns.BC_WC2] = 2.0 * material.G_f2 / material.tau
     if material.sigma_c is not None:
-        c[:, S.BC_FNC] = material.sigma_c * np.pi * np.minimum(r_a, r_b) ** 2
+        c[:, columns.BC_FNC] = material.sigma_c * np.pi * np.minimum(r_a, r_b) ** 2
     return c
 
 

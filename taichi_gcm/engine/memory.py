@@ -13,7 +13,7 @@ import os
 
 import numpy as np
 
-from taichi_gcm.engine import schema as K
+from taichi_gcm.engine import schema
 from taichi_gcm.genesis.assembly import lattice_cube
 from taichi_gcm.engine.builder import ModelBuilder
 from taichi_gcm.engine.features import Features
@@ -91,7 +91,7 @@ def _scene_bytes(n_side, layout, contacts=False, walls=False):
 
 
 # the arrays of the fit: every one but the run-sized crack log and the contact and wall lists
-FIT_ARRAYS = tuple(a.name for a in K.ARRAYS if a.name not in
+FIT_ARRAYS = tuple(a.name for a in schema.ARRAYS if a.name not in
                    ("log", "contact_pair", "contact_vec", "contact_start", "contact_csr", "wall_lists"))
 
 
@@ -99,7 +99,7 @@ def declared_layout(features=Features(bonds=True)) -> dict:
     """Bytes per particle, bond, bond point and layout point as schema.py declares them
     (the coefficients of its shapes; ``memory_layout`` measures the same numbers)."""
     def total(N, M, P):
-        return sum(K.nbytes(k, dict(N=N, M=M, P=P, W=1), features) for k in FIT_ARRAYS)
+        return sum(schema.nbytes(k, dict(N=N, M=M, P=P, W=1), features) for k in FIT_ARRAYS)
     base = total(0, 0, 0)
     per_particle, per_bond, per_layout_point = total(1, 0, 0) - base, total(0, 1, 0) - base, total(0, 0, 1) - base
     return dict(per_particle=per_particle, per_bond=per_bond, per_layout_point=per_layout_point,
@@ -126,5 +126,5 @@ def memory_layout() -> dict:
     extra = {k: full[k] - plain.get(k, 0) for k in full if full[k] != plain.get(k, 0)}
     return dict(per_particle=float(coef[0]), per_bond=float(coef[1]), per_bond_point=float(coef[2]),
                 per_layout_point=float(coef[3]), constant=float(coef[4]), fit_max_error_bytes=fit_error,
-                log_bytes_per_row=K.LOG_COLS * 8, log_rows_gcm5_125=int(plain["state.log"] // (K.LOG_COLS * 8)),
+                log_bytes_per_row=schema.LOG_COLS * 8, log_rows_gcm5_125=int(plain["state.log"] // (schema.LOG_COLS * 8)),
                 contacts_and_walls_extra_bytes_per_particle={k: v / m.n_particles for k, v in extra.items()})

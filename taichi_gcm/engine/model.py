@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import taichi as ti
 
-from taichi_gcm.engine import schema as K
+from taichi_gcm.engine import columns, schema
 from taichi_gcm.engine.features import Features
 from taichi_gcm.engine.fields import TI_DTYPES
 
@@ -147,7 +147,7 @@ class Model:
 
 def allocate(name: str, host: np.ndarray):
     """A ``ti.ndarray`` of schema array ``name`` filled from ``host``."""
-    spec = K.BY_NAME[name]
+    spec = schema.BY_NAME[name]
     return to_nd(host, TI_DTYPES[spec.dtype], spec.vec)
 
 
@@ -182,32 +182,32 @@ class State:
     @classmethod
     def initial(cls, model: Model) -> "State":
         h, sizes, feat = model.host, model.sizes, model.features
-        zeros = lambda name: K.host_zeros(name, sizes, feat)
+        zeros = lambda name: schema.host_zeros(name, sizes, feat)
         flags = zeros("flags")
-        flags[K.FL_BLOW_STEP] = K.NO_STEP
-        flags[K.FL_BLOW_PARTICLE] = np.iinfo(np.int32).max
+        flags[columns.FL_BLOW_STEP] = schema.NO_STEP
+        flags[columns.FL_BLOW_PARTICLE] = np.iinfo(np.int32).max
         # optional rows only where used (schema: the rebuild reference with walls or
         # contacts, the applied force with external forces)
         particle = zeros("particle")
-        particle[:, K.P_X], particle[:, K.P_V] = h["x0"], h["v0"]
-        if particle.shape[1] > K.P_XREF:
-            particle[:, K.P_XREF] = h["x0"]
+        particle[:, columns.P_X], particle[:, columns.P_V] = h["x0"], h["v0"]
+        if particle.shape[1] > columns.P_XREF:
+            particle[:, columns.P_XREF] = h["x0"]
         bond_vec = zeros("bond_vec")
-        bond_vec[: model.n_bonds, K.B_N], bond_vec[: model.n_bonds, K.B_S] = h["bond_n0"], h["bond_s0"]
+        bond_vec[: model.n_bonds, columns.B_N], bond_vec[: model.n_bonds, columns.B_S] = h["bond_n0"], h["bond_s0"]
         point_int = zeros("point_int")
-        point_int[..., K.PI_STEP] = -1
+        point_int[..., columns.PI_STEP] = -1
         if "point_state0" in h:                      # partial bonding: slit points (builder.slit_points)
-            point_int[: model.n_bonds, :, K.PI_STATE] = h["point_state0"]
+            point_int[: model.n_bonds, :, columns.PI_STATE] = h["point_state0"]
         wall = zeros("wall")
-        wall[: model.n_walls, K.W_X], wall[: model.n_walls, K.W_V] = h["wall_x"], h["wall_v"]
-        wall[: model.n_walls, K.W_XREF] = h["wall_x"]
+        wall[: model.n_walls, columns.W_X], wall[: model.n_walls, columns.W_V] = h["wall_x"], h["wall_v"]
+        wall[: model.n_walls, columns.W_XREF] = h["wall_x"]
         arrays = dict(particle=particle, bond_vec=bond_vec, point_f=zeros("point_f"), point_int=point_int,
                       wall=wall, wall_load=zeros("wall_load"), flags=flags)
         state = cls({k: allocate(k, v) for k, v in arrays.items()})
         state.alloc_log(model.info.get("log_capacity", 1024))
         # what the scene disables gets one-element placeholders (kernel arguments only)
         state.alloc_contacts(sizes["N"] if model.contacts else 0, 1, feat)
-        state.nd["wall_lists"] = allocate("wall_lists", K.host_zeros("wall_lists", dict(sizes, Q=1))
+        state.nd["wall_lists"] = allocate("wall_lists", schema.host_zeros("wall_lists", dict(sizes, Q=1))
                                           if model.n_walls else np.zeros(1, np.int32))
         return state
 
@@ -215,40 +215,40 @@ class State:
         """Fresh (empty) unbonded-contact arrays of ``capacity`` pairs (the optional rows of
         ``features``); returns them."""
         sizes = dict(N=n_particles, C=capacity)
-        arrays = {k: allocate(k, K.host_zeros(k, sizes, features))
+        arrays = {k: allocate(k, schema.host_zeros(k, sizes, features))
                   for k in ("contact_pair", "contact_vec", "contact_start", "contact_csr")}
         self.nd.update(arrays)
         return arrays
 
     def alloc_log(self, capacity: int, keep: int = 0) -> None:
         """(Re)allocate the crack log with ``capacity`` rows, keeping the first ``keep``."""
-        log = K.host_zeros("log", dict(L=capacity))
+        log = schema.host_zeros("log", dict(L=capacity))
         if keep:
             log[:keep] = self.nd["log"].to_numpy()[:keep]
         self.nd["log"] = allocate("log", log)
 
     # named views of the packed arrays (host copies)
     def positions(self) -> np.ndarray:
-        return self.nd["particle"].to_numpy()[:, K.P_X]
+        return self.nd["particle"].to_numpy()[:, columns.P_X]
 
     def velocities(self) -> np.ndarray:
-        return self.nd["particle"].to_numpy()[:, K.P_V]
+        return self.nd["particle"].to_numpy()[:, columns.P_V]
 
     def spins(self) -> np.ndarray:
-        return self.nd["particle"].to_numpy()[:, K.P_W]
+        return self.nd["particle"].to_numpy()[:, columns.P_W]
 
     def forces(self) -> np.ndarray:
         """Contact force on each particle in the last step (N,3) [N]."""
-        return self.nd["particle"].to_numpy()[:, K.P_F]
+        return self.nd["particle"].to_numpy()[:, columns.P_F]
 
     def moments(self) -> np.ndarray:
-        return self.nd["particle"].to_numpy()[:, K.P_M]
+        return self.nd["particle"].to_numpy()[:, columns.P_M]
 
     def bond_forces(self, n_bonds: int):
         """Force on B, moment on A and moment on B about their centres of each bond at the
         current configuration: three (M,3) arrays [N, N m]."""
         bv = self.nd["bond_vec"].to_numpy()[:n_bonds]
-        return bv[:, K.B_F], bv[:, K.B_MA], bv[:, K.B_MB]
+        return bv[:, columns.B_F], bv[:, columns.B_MA], bv[:, columns.B_MB]
 
     def set_rows(self, row: int, index, values) -> None:
         """Overwrite one packed particle row (schema.P_*) of some particles, e.g. the
@@ -258,37 +258,37 @@ class State:
         self.nd["particle"].from_numpy(data)
 
     def set_velocity(self, index, v) -> None:
-        self.set_rows(K.P_V, index, v)
+        self.set_rows(columns.P_V, index, v)
 
     def set_spin(self, index, w) -> None:
-        self.set_rows(K.P_W, index, w)
+        self.set_rows(columns.P_W, index, w)
 
     def set_external_force(self, index, f) -> None:
         """Applied force [N] (the Model must be finalized with external_forces=True)."""
-        if self.nd["particle"].shape[1] <= K.P_FEXT:
+        if self.nd["particle"].shape[1] <= columns.P_FEXT:
             from taichi_gcm.errors import InputError
             raise InputError("set_external_force: finalize the Model with external_forces=True")
-        self.set_rows(K.P_FEXT, index, f)
+        self.set_rows(columns.P_FEXT, index, f)
 
     def set_wall_velocity(self, index, v) -> None:
         data = self.nd["wall"].to_numpy()
-        data[index, K.W_V] = v
+        data[index, columns.W_V] = v
         self.nd["wall"].from_numpy(data)
 
     def wall_positions(self) -> np.ndarray:
-        return self.nd["wall"].to_numpy()[:, K.W_X]
+        return self.nd["wall"].to_numpy()[:, columns.W_X]
 
     def wall_forces(self) -> np.ndarray:
         """Normal force of the particles on each wall in the last step (W,) [N]."""
-        return self.nd["wall_load"].to_numpy()[:, K.WL_FORCE]
+        return self.nd["wall_load"].to_numpy()[:, columns.WL_FORCE]
 
     def set_servo(self, index, target_force, gain) -> None:
         """Servo-drive walls to a target normal force [N] with ``gain`` (0 < gain < 1;
         0 turns the servo off and leaves the wall at its current velocity). The Model
         must be finalized with ``servo=True``."""
         data = self.nd["wall_load"].to_numpy()
-        data[index, K.WL_TARGET] = target_force
-        data[index, K.WL_GAIN] = gain
+        data[index, columns.WL_TARGET] = target_force
+        data[index, columns.WL_GAIN] = gain
         self.nd["wall_load"].from_numpy(data)
 
     def numpy(self, name: str) -> np.ndarray:

@@ -3,8 +3,10 @@
 Arrays are packed so the step kernel takes few arguments (each ``ti.ndarray`` argument
 costs ~9 us of launch time on this machine). Everything else is derived from ``ARRAYS``:
 
-* the column constants (``BC_KN``, ``P_X``, ``N_BOND_CONST`` ...), module globals read by
-  the kernels at compile time (``PREFIX_COLUMN`` = its index, ``N_<NAME>`` = the width);
+* the column constants (``BC_KN``, ``P_X``, ``N_BOND_CONST`` ...) read by the kernels at
+  compile time (``PREFIX_COLUMN`` = its index, ``N_<NAME>`` = the width): written out as
+  plain names in columns.py by ``columns_source`` (``python -m taichi_gcm.engine.schema``
+  regenerates it; tests/test_schema.py checks the committed file is current);
 * allocation (``host_zeros``: shape and dtype for the scene's sizes and Features);
 * which arrays live in Taichi fields for ``storage="fields"`` (``HOT_MODEL``, ``HOT_STATE``;
   fields.py holds the kernel annotations of both storages, AoS and SoA alike: a field has
@@ -16,11 +18,14 @@ costs ~9 us of launch time on this machine). Everything else is derived from ``A
 Sizes: N particles, M bonds, P local points per bond, W walls (M, W at least 1: a scene
 without bonds or walls gets one-row placeholders), L crack-log rows, C unbonded-contact
 capacity, Q wall-list capacity. This module imports nothing of the engine (the data
-modules read it; the kernels read it; neither reads the other).
+modules read it; the kernels read it and columns.py; neither reads the other).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
 
 NO_STEP = 2 ** 31 - 1
 
@@ -199,7 +204,9 @@ BLOW_NAN, BLOW_RUNAWAY, BLOW_BOND, BLOW_UNRESISTED = 1, 2, 3, 4
 WALL_CHUNKS = 64                 # chunks of a wall's list summed in parallel (wall_load PARTIAL)
 
 
-def _constants() -> dict:
+def column_constants() -> dict:
+    """Every column constant by name: ``<PREFIX>_<COLUMN>`` its column (or vec3 row) index,
+    ``N_<ARRAY>`` the array's full width (optional columns included), in declaration order."""
     out = {}
     for a in ARRAYS:
         if a.prefix is None:
@@ -212,10 +219,40 @@ def _constants() -> dict:
     return out
 
 
-globals().update(_constants())
+COLUMNS_PATH = Path(__file__).with_name("columns.py")
+
+
+def columns_source() -> str:
+    """The text of columns.py: the column constants as plain module names, one block per
+    packed array, each with its column's unit and meaning (what an editor or grep finds)."""
+    lines = ['"""The column constants of the packed arrays, one name per column (generated).',
+             "",
+             "``<PREFIX>_<COLUMN>`` is the column's index in its array (the vec3 row of a vector",
+             "array), ``N_<ARRAY>`` the array's full width. Written by ``schema.columns_source``",
+             "from ``schema.ARRAYS``, the one declaration of the arrays: do not edit; change",
+             "ARRAYS and run ``python -m taichi_gcm.engine.schema``.",
+             '"""']
+    for a in ARRAYS:
+        if a.prefix is None:
+            continue
+        lines += ["", f"# {a.name} ({a.owner}, {a.entity}): {a.doc}"]
+        at = 0
+        for c in a.columns:
+            note = f"  # [{c.unit}] {c.doc}" + (f" (only with {c.feature})" if c.feature else "")
+            lines.append(f"{a.prefix}_{c.name} = {at}{note}")
+            at += c.width
+        lines.append(f"N_{a.name.upper()} = {at}")
+    return "\n".join(lines) + "\n"
+
+
+def write_columns() -> None:
+    """Regenerate columns.py from ARRAYS."""
+    COLUMNS_PATH.write_text(columns_source())
+
+
 assert 2 * WALL_CHUNKS == BY_NAME["wall_load"].columns[-2].width
-LOG_COLS = N_LOG                                     # noqa: F821  (derived above)
-N_PARTICLE_ROWS = N_PARTICLE                         # noqa: F821
+LOG_COLS = column_constants()["N_LOG"]
+N_PARTICLE_ROWS = column_constants()["N_PARTICLE"]
 HOT_MODEL = tuple(a.name for a in ARRAYS if a.hot and a.owner == "model")
 HOT_STATE = tuple(a.name for a in ARRAYS if a.hot and a.owner == "state")
 
@@ -243,7 +280,6 @@ def shape(name: str, sizes: dict, features=None) -> tuple:
 
 def host_zeros(name: str, sizes: dict, features=None):
     """A zero NumPy array of ``name``'s full shape (elements' vector axis last)."""
-    import numpy as np
     a = BY_NAME[name]
     return np.zeros(shape(name, sizes, features) + ((a.vec,) if a.vec else ()),
                     np.float64 if a.dtype == "f64" else np.int32)
@@ -275,3 +311,8 @@ def markdown_table() -> str:
             note = c.doc + (f" (only with `{c.feature}`)" if c.feature else "")
             rows.append("| " + " | ".join(cells) + f" | `{a.prefix}_{c.name}` | {c.unit} | {note} |")
     return "\n".join(rows)
+
+
+
+if __name__ == "__main__":
+    write_columns()

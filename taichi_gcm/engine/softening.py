@@ -55,7 +55,7 @@ a cracked point slips the force before the step times the slip (laws._gcm_point)
 """
 import taichi as ti
 
-from taichi_gcm.engine import schema as S
+from taichi_gcm.engine import columns, schema
 from taichi_gcm.engine.fields import vec2
 
 
@@ -120,10 +120,10 @@ def softening_point_law(U, fs, fs_old, state, h, kn, ks, fnt, fs_j, mu, fnc, gap
     if ti.static(cap):
         press = ti.min(press, fnc)
     yields = 0
-    if state == S.POINT_INTACT:
+    if state == schema.POINT_INTACT:
         if Fn < -fnt or fs.norm() > fs_j + mu * press:
             yields = 1
-    elif state == S.POINT_SOFTENING:
+    elif state == schema.POINT_SOFTENING:
         Fn = softening_normal_force(U, wp, kn)
         press = ti.max(Fn, 0.0)
         if ti.static(cap):
@@ -132,7 +132,7 @@ def softening_point_law(U, fs, fs_old, state, h, kn, ks, fnt, fs_j, mu, fnc, gap
             yields = 1
     fn_trial = Fn
     if yields != 0:
-        wc1, wc2 = bond_const[e, S.BC_WC1], bond_const[e, S.BC_WC2]
+        wc1, wc2 = bond_const[e, columns.BC_WC1], bond_const[e, columns.BC_WC2]
         fric = mu * press
         mag = fs.norm()
         a = -Fn - (1.0 - D) * fnt                       # tension beyond the (softened) strength
@@ -150,7 +150,7 @@ def softening_point_law(U, fs, fs_old, state, h, kn, ks, fnt, fs_j, mu, fnc, gap
                     ta, sa = ta2, sa2
                     x = damage_step(a, b, ta, sa, kn, ks, fnt, fs_j, wc1, wc2)
             if x < 0.0 or x >= 1.0 - D:
-                state = ti.select(ta != 0, S.POINT_TENSION, S.POINT_SHEAR)
+                state = ti.select(ta != 0, schema.POINT_TENSION, schema.POINT_SHEAR)
                 cracked_now = 1
                 D = 1.0
             else:
@@ -167,8 +167,8 @@ def softening_point_law(U, fs, fs_old, state, h, kn, ks, fnt, fs_j, mu, fnc, gap
                 released = (dw * fnt + ds * fs_j) * (1.0 - D - 0.5 * x)
                 slipped = ds * fric
                 D += x
-                state = S.POINT_SOFTENING
-    if state != S.POINT_INTACT and state != S.POINT_SOFTENING:
+                state = schema.POINT_SOFTENING
+    if state != schema.POINT_INTACT and state != schema.POINT_SOFTENING:
         Fn = kn * U
         if ti.static(surface):
             Fn = kn * (U - gap)

@@ -14,8 +14,8 @@ import dataclasses
 
 import taichi as ti
 
-from taichi_gcm.engine import kernels as K
-from taichi_gcm.engine import schema as S
+from taichi_gcm.engine import kernels
+from taichi_gcm.engine import columns, schema
 from taichi_gcm.errors import BlowUpError
 from taichi_gcm.engine.fields import STORAGES
 from taichi_gcm.engine.model import Model, State, is_field, to_fields, to_nd, vector_width
@@ -28,8 +28,8 @@ SERIAL_BELOW = 3000  # bond points + particles
 # (docs/performance.md, optimisations 4-5); the tests' tiny scenes stay below it and share
 # one compiled ndarray kernel
 FIELDS_FROM = 20_000
-MODE_NAMES = {S.POINT_TENSION: "tension", S.POINT_SHEAR: "shear"}
-_EXTENT = [S.WC_HALF1, S.WC_HALF2]           # wall_const columns of a panel's half extents
+MODE_NAMES = {schema.POINT_TENSION: "tension", schema.POINT_SHEAR: "shear"}
+_EXTENT = [columns.WC_HALF1, columns.WC_HALF2]           # wall_const columns of a panel's half extents
 WALL_GROWTH = 0.5   # skins a resized panel may grow past its extent at the last list build
 
 
@@ -100,14 +100,14 @@ class Solver:
     def step(self, n: int = 1) -> None:
         """Run ``n`` steps; raises BlowUpError naming the step and particle on instability."""
         m, s = self.model, self.state
-        advance = K.ADVANCE[self.storage]
+        advance = kernels.ADVANCE[self.storage]
         done = 0
         while done < n:
             chunk = min(self.sync_every, n - done)
             mn, sn = self._storage()
-            args = K.step_args(dict(mn, **sn, dt=m.dt, alpha=m.alpha, max_move=m.max_move, step=s.step,
+            args = kernels.step_args(dict(mn, **sn, dt=m.dt, alpha=m.alpha, max_move=m.max_move, step=s.step,
                                     features=self.features))
-            at = K.ADVANCE_PARAMS.index("step")
+            at = kernels.ADVANCE_PARAMS.index("step")
             for _ in range(chunk):
                 args[at] = s.step
                 advance(*args)
@@ -126,7 +126,7 @@ class Solver:
         view is the solver's own; the State (a restored or replaced one arrives in
         ndarrays) is moved in place: it is the run's data."""
         st = self.state
-        for owner, nd, names in ((self, self._model_arrays, S.HOT_MODEL), (st, st.nd, S.HOT_STATE)):
+        for owner, nd, names in ((self, self._model_arrays, schema.HOT_MODEL), (st, st.nd, schema.HOT_STATE)):
             if self.storage == "fields":
                 to_fields(nd, names, owner, soa=self.field_layout == "soa")
                 continue
@@ -138,11 +138,11 @@ class Solver:
     def check(self) -> np.ndarray:
         """Read the flags: raise on blow-up, grow the crack log. Returns the flags."""
         flags = self.state.nd["flags"].to_numpy()
-        if flags[S.FL_BLOW_STEP] != S.NO_STEP:
+        if flags[columns.FL_BLOW_STEP] != schema.NO_STEP:
             self._raise_blowup(flags)
         self._grow_log(flags)
-        if flags[S.FL_REBUILD]:
-            self.overruns += int(flags[S.FL_OVERRUN])
+        if flags[columns.FL_REBUILD]:
+            self.overruns += int(flags[columns.FL_OVERRUN])
             self.rebuild_contacts()
         return flags
 
@@ -157,7 +157,7 @@ class Solver:
             self._rebuild_wall_lists()
         if not m.contacts:
             flags = st.nd["flags"].to_numpy()
-            flags[S.FL_REBUILD] = flags[S.FL_OVERRUN] = 0
+            flags[columns.FL_REBUILD] = flags[columns.FL_OVERRUN] = 0
             st.nd["flags"].from_numpy(flags)
             self.rebuilds += 1
             return 0
@@ -191,13 +191,13 @@ class Solver:
                            new["contact_pair"], new["contact_vec"], new["contact_start"], new["contact_csr"])
             flags = st.nd["flags"].to_numpy()
             total = int(new["contact_start"].to_numpy()[-1])
-            if not flags[S.FL_CONTACT_OVERFLOW]:
+            if not flags[columns.FL_CONTACT_OVERFLOW]:
                 break
-            flags[S.FL_CONTACT_OVERFLOW] = 0
+            flags[columns.FL_CONTACT_OVERFLOW] = 0
             st.nd["flags"].from_numpy(flags)
             cap = 2 * total
-        flags[S.FL_REBUILD] = 0
-        flags[S.FL_OVERRUN] = 0
+        flags[columns.FL_REBUILD] = 0
+        flags[columns.FL_OVERRUN] = 0
         st.nd["flags"].from_numpy(flags)
         self.rebuilds += 1
         return total
@@ -266,7 +266,7 @@ class Solver:
         self._wall_followed[walls] = True
         nd = self._model_arrays["wall_const"]
         host = nd.to_numpy()
-        for col, value in ((S.WC_HALF1, half1), (S.WC_HALF2, half2), (S.WC_VMAX, vmax)):
+        for col, value in ((columns.WC_HALF1, half1), (columns.WC_HALF2, half2), (columns.WC_VMAX, vmax)):
             if value is not None:
                 host[walls, col] = value
         if half1 is not None or half2 is not None or vmax is not None:
@@ -274,11 +274,11 @@ class Solver:
             self._model_arrays["wall_const"] = fresh
         data = st.nd["wall"].to_numpy()
         if positions is not None:
-            data[walls, S.W_X] = positions
+            data[walls, columns.W_X] = positions
             st.nd["wall"].from_numpy(data)
         ext, reach = host[walls][:, _EXTENT], self._wall_reach[walls]
         grew = np.any((reach > 0) & ((ext <= 0) | (ext > reach)))
-        moved = np.linalg.norm(data[walls, S.W_X] - data[walls, S.W_XREF], axis=1).max(initial=0.0)
+        moved = np.linalg.norm(data[walls, columns.W_X] - data[walls, columns.W_XREF], axis=1).max(initial=0.0)
         rebuilt = bool(grew or moved > 0.5 * m.info["skin"])
         if rebuilt:
             self.rebuild_contacts()
@@ -297,24 +297,24 @@ class Solver:
 
     def candidate_pairs(self) -> np.ndarray:
         """The current candidate pairs (C,2), i < j, in particle order."""
-        n = int(self.state.nd["flags"].to_numpy()[S.FL_N_CONTACTS])
+        n = int(self.state.nd["flags"].to_numpy()[columns.FL_N_CONTACTS])
         return self.state.nd["contact_pair"].to_numpy()[:n]
 
     def contacts_in_touch(self) -> int:
         """Unbonded pairs touching at the current step."""
-        n = int(self.state.nd["flags"].to_numpy()[S.FL_N_CONTACTS])
+        n = int(self.state.nd["flags"].to_numpy()[columns.FL_N_CONTACTS])
         cv = self.state.nd["contact_vec"].to_numpy()[:n]
-        return int(np.count_nonzero(np.any(cv[:, S.CV_N] != 0, axis=1)))
+        return int(np.count_nonzero(np.any(cv[:, columns.CV_N] != 0, axis=1)))
 
     def _raise_blowup(self, flags):
         m = self.model
-        i = int(flags[S.FL_BLOW_PARTICLE])
-        blow = int(flags[S.FL_BLOW_KIND])
-        kind = "NaN/Inf in its position or spin" if blow == S.BLOW_NAN else \
+        i = int(flags[columns.FL_BLOW_PARTICLE])
+        blow = int(flags[columns.FL_BLOW_KIND])
+        kind = "NaN/Inf in its position or spin" if blow == schema.BLOW_NAN else \
             f"runaway motion (moved more than {m.max_move:g} of its radius in one step)"
-        if blow == S.BLOW_BOND:
+        if blow == schema.BLOW_BOND:
             kind, hint = self._crushed_bond(i)
-        elif blow == S.BLOW_UNRESISTED:
+        elif blow == schema.BLOW_UNRESISTED:
             kind = "an applied force but no bond, contact or wall to resist it"
             hint = ("there is no quasi-static equilibrium: remove the force, bond or support the particle, "
                     "or run it in dynamic mode")
@@ -326,7 +326,7 @@ class Solver:
             hint = (f"dt = {m.dt:.3g} s against a critical step of about {m.info['critical_dt']:.3g} s: "
                     "lower the time step (dt_safety) or stiffness, "
                     "or the load if it far exceeds what the bonds can carry")
-        raise BlowUpError(f"blow-up at step {int(flags[S.FL_BLOW_STEP])}: particle {i} "
+        raise BlowUpError(f"blow-up at step {int(flags[columns.FL_BLOW_STEP])}: particle {i} "
                           f"(x0 = {np.round(m.host['x0'][i], 6).tolist()} m, r = {m.host['r'][i]:.3g} m) "
                           f"has {kind}; likely cause: {hint}")
 
@@ -350,11 +350,11 @@ class Solver:
     def _grow_log(self, flags):
         st = self.state
         cap = st.nd["log"].shape[0]
-        count = int(flags[S.FL_LOG_COUNT])
+        count = int(flags[columns.FL_LOG_COUNT])
         limit = max(self.model.n_bonds * self.model.n_points, 1)
         if count > cap:                      # events were not stored: rebuild them from point state
             self._reconstruct(cap)
-            kept = int(st.nd["flags"].to_numpy()[S.FL_LOG_COUNT])
+            kept = int(st.nd["flags"].to_numpy()[columns.FL_LOG_COUNT])
         else:
             kept = count
         if count > cap // 2 and cap < limit:
@@ -373,7 +373,7 @@ class Solver:
         done = set(map(tuple, self._reconstructed[["bond", "point"]].tolist()))
         logged = set(map(tuple, log[:cap, :2].astype(int).tolist()))
         pint = st.numpy("point_int")[: self.model.n_bonds]
-        step, mode = pint[..., S.PI_STEP], pint[..., S.PI_STATE]
+        step, mode = pint[..., columns.PI_STEP], pint[..., columns.PI_STATE]
         e, j = np.nonzero(step >= 0)
         missing = np.array([(int(a), int(b)) not in logged and (int(a), int(b)) not in done
                             for a, b in zip(e, j)], bool)
@@ -391,8 +391,8 @@ class Solver:
         rec["x"], rec["n"], rec["approx"] = xj[e, j], n[e], True
         self._reconstructed = np.concatenate([self._reconstructed, rec])
         flags = st.nd["flags"].to_numpy()
-        flags[S.FL_LOG_COUNT] = len(kept)
-        flags[S.FL_LOG_OVERFLOW] = 0
+        flags[columns.FL_LOG_COUNT] = len(kept)
+        flags[columns.FL_LOG_OVERFLOW] = 0
         st.nd["flags"].from_numpy(flags)
 
     # ------------------------------------------------------------------ read-out
@@ -422,7 +422,7 @@ class Solver:
     def cracks(self) -> np.ndarray:
         """Every crack so far, a structured array sorted by (step, bond, point)."""
         flags = self.state.nd["flags"].to_numpy()
-        count = min(int(flags[S.FL_LOG_COUNT]), self.state.nd["log"].shape[0])
+        count = min(int(flags[columns.FL_LOG_COUNT]), self.state.nd["log"].shape[0])
         log = self.state.nd["log"].to_numpy()[:count]
         rec = np.zeros(count, CRACK_DTYPE)
         for c, name in enumerate(("bond", "point", "mode", "step")):
@@ -440,7 +440,7 @@ class Solver:
     def crack_counts(self) -> tuple[int, int]:
         """(tension, shear) cracks so far."""
         flags = self.state.nd["flags"].to_numpy()
-        return int(flags[S.FL_TENSION]), int(flags[S.FL_SHEAR])
+        return int(flags[columns.FL_TENSION]), int(flags[columns.FL_SHEAR])
 
     def point_positions(self):
         """Current local-point positions (M,P,3) and bond normals (M,3) [m], from the host."""
@@ -451,10 +451,10 @@ class Solver:
         dvec = x[b] - x[a]
         d = np.linalg.norm(dvec, axis=1)
         n = dvec / d[:, None]
-        s = st.numpy("bond_vec")[: m.n_bonds, S.B_S]
+        s = st.numpy("bond_vec")[: m.n_bonds, columns.B_S]
         t = np.cross(n, s)
         x0 = x[a] + (r[a] - 0.5 * (r[a] + r[b] - d))[:, None] * n
-        rb = m.host["bond_const"][:, S.BC_RB]
+        rb = m.host["bond_const"][:, columns.BC_RB]
         lay = m.host["layout"]
         xj = x0[:, None, :] + rb[:, None, None] * (lay[None, :, 0, None] * s[:, None, :] + lay[None, :, 1, None] * t[:, None, :])
         return xj, n
@@ -475,10 +475,10 @@ class Solver:
             return 0.0
         c, lay = m.host["bond_const"], m.host["layout"]
         pf = self.state.numpy("point_f")[: m.n_bonds]
-        U, fs = pf[..., S.PT_U], pf[..., S.PT_FS:]
-        intact = self.state.numpy("point_int")[: m.n_bonds, :, S.PI_STATE] == S.POINT_INTACT
+        U, fs = pf[..., columns.PT_U], pf[..., columns.PT_FS:]
+        intact = self.state.numpy("point_int")[: m.n_bonds, :, columns.PI_STATE] == schema.POINT_INTACT
         U = np.where(intact | (U > 0), U, 0.0)
         w = lay[None, :, 2]
-        kn = np.where(U < 0, c[:, S.BC_KN_T, None], c[:, S.BC_KN, None]) * w
-        ks = c[:, S.BC_KS, None] * w
+        kn = np.where(U < 0, c[:, columns.BC_KN_T, None], c[:, columns.BC_KN, None]) * w
+        ks = c[:, columns.BC_KS, None] * w
         return float(0.5 * np.sum(kn * U ** 2) + 0.5 * np.sum(np.sum(fs ** 2, -1) / ks))

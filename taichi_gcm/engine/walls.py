@@ -4,7 +4,11 @@ wall's columns), the panel-edge work of the energy budget, and the walls' motion
 """
 import taichi as ti
 
-from taichi_gcm.engine.schema import *  # noqa: F401,F403  (column constants, declared in schema.py)
+from taichi_gcm.engine.columns import (CC_SKIN, FL_BLOW_STEP, FL_FROZEN, FL_REBUILD, PC_R, P_X, WC_BAND1,
+                                       WC_BAND2, WC_HALF1, WC_HALF2, WC_KMOD, WC_VMAX, WG_E1, WG_E2, WG_N,
+                                       WL_FORCE, WL_GAIN, WL_KSUM, WL_PARTIAL, WL_TARGET, WL_WORK, W_V, W_X,
+                                       W_XREF)
+from taichi_gcm.engine.schema import NO_STEP, WALL_CHUNKS
 from taichi_gcm.engine.fields import f64, vec3
 from taichi_gcm.engine.laws import panel_edge_work, servo_speed, wall_contact, wall_overlap
 

@@ -17,7 +17,7 @@ import time
 
 import numpy as np
 
-from taichi_gcm.engine import schema as S
+from taichi_gcm.engine import columns
 from taichi_gcm.engine.energy import budget, compression_across_gaps, stored_energy
 from taichi_gcm.errors import GcmError, Interrupted
 from taichi_gcm.labtests.adaptive import AdaptiveRate
@@ -186,7 +186,7 @@ class Driver:
         the base rate) is then the fixed-rate test's, bit for bit; with 8x panels there it
         met its tolerance in a fifth of the steps, less settled, and the lateral strain
         measured from the panels drifted for the rest of the test (tiny, 10 MPa)."""
-        built = float(self.sc.model.host["wall_const"][self.sc.membrane[0], S.WC_VMAX])
+        built = float(self.sc.model.host["wall_const"][self.sc.membrane[0], columns.WC_VMAX])
         return max(built, FOLLOW_VMAX_RATES * self.rate * self.rate_multiple)
 
     def follow(self):

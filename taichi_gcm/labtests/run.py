@@ -15,7 +15,7 @@ import signal
 import time
 from pathlib import Path
 
-from taichi_gcm.engine import schema as S
+from taichi_gcm.engine.columns import BC_RB
 from taichi_gcm.labtests.checkpoint import CKPT_DIR, clear, restore_solver
 from taichi_gcm.errors import InputError, Interrupted
 from taichi_gcm.progress import Progress
@@ -131,7 +131,7 @@ def _run_lab_test(scene: LabScene, load: LoadSettings = LoadSettings(), out_dir=
     if scene.lab.membrane and load.confinement > 0:
         result["isotropic"] = isotropic_summary(driver)
     cracks = solver.cracks()
-    bond_radius = scene.model.host["bond_const"][:, S.BC_RB]
+    bond_radius = scene.model.host["bond_const"][:, BC_RB]
     if out is not None:
         write_cracks(out / "cracks.csv", cracks, bond_radius)
         write_particles(out / "particles.npz", solver, scene.model.host["wall_kind"])

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from taichi_gcm.engine import schema as K
+from taichi_gcm.engine import columns, schema
 from taichi_gcm.engine.builder import ModelBuilder
 from taichi_gcm.errors import BlowUpError
 from taichi_gcm.engine.model import DYNAMIC, QUASI_STATIC
@@ -24,7 +24,7 @@ def case_zero_damping(mode, size="small"):
     sv.state.set_external_force([1], [load])
     if mode == QUASI_STATIC:                          # the scaled masses of eq. 17 (alpha = 0)
         c = m.host["bond_const"][0]
-        mass = np.array([0.25 * c[K.BC_KT]] * 3 + [0.25 * c[K.BC_KTH_B]] * 3)
+        mass = np.array([0.25 * c[columns.BC_KT]] * 3 + [0.25 * c[columns.BC_KTH_B]] * 3)
     else:
         mass = np.array([m.host["mass"][1]] * 3 + [m.host["inertia"][1]] * 3)
     s = 1.0 / np.sqrt(mass)
@@ -90,7 +90,7 @@ def _fragments_count(sv):
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
     m = sv.model
-    intact = np.any(sv.state.numpy("point_int")[: m.n_bonds, :, K.PI_STATE] == K.POINT_INTACT, axis=1)
+    intact = np.any(sv.state.numpy("point_int")[: m.n_bonds, :, columns.PI_STATE] == schema.POINT_INTACT, axis=1)
     e = m.host["bonds"][intact]
     g = coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(m.n_particles,) * 2)
     return connected_components(g, directed=False)[0]
