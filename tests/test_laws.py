@@ -1,4 +1,4 @@
-"""Each law of laws.py called directly (through a tiny test kernel) at analytic points,
+"""Each law of laws/ called directly (through a tiny test kernel) at analytic points,
 and the bond-law records against their closed forms. The point law's own cases are in
 tests/test_point_law.py; the bond through the step kernel in tests/test_bond_closed_form.py."""
 import math

@@ -1,4 +1,4 @@
-"""The softening point law (engine/softening.py, issue 17) against closed forms: the law
+"""The softening point law (engine/laws/softening.py) against closed forms: the law
 itself through a tiny test kernel that walks one point along a displacement path, and a
 bonded pair (scenes/pair.py) pulled and sheared through softening with the energy budget on;
 partial bonding (POINT_SLIT) and the compressive cap."""
@@ -12,7 +12,7 @@ from taichi_gcm.engine import columns, laws, schema
 from taichi_gcm.engine.builder import slit_points
 from taichi_gcm.engine.fields import vec2
 from taichi_gcm.engine.materials import parameter_set
-from taichi_gcm.engine.softening import softening_point_law
+from taichi_gcm.engine.laws.softening import softening_point_law
 from taichi_gcm.scenes.pair import make_pair
 
 nd1 = ti.types.ndarray(dtype=ti.f64, ndim=1)
@@ -330,7 +330,7 @@ def re_escape(text):
 
 def test_brittle_tension_of_a_softening_record_closes_the_budget_as_the_brittle_law():
     """G_f1 = 0 with G_f2 > 0: the softening record cracks in tension at once, releasing the
-    energy of the step's midpoint as the brittle law does (kernels.law_point), so the budget
+    energy of the step's midpoint as the brittle law does (bonds.law_point), so the budget
     closes to round-off; the same steps and forces as the brittle record."""
     runs = {}
     for mat in (A1, A1.with_(G_f2=500.0, name="S2")):

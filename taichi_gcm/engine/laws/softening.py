@@ -1,5 +1,6 @@
-"""The softening 3D-GCM point law (issue 17; the paper's conclusion: "softening at the contact
-level"), as a pure ``ti.func``; its bond-law records are in laws.py (``SOFTENING_LAWS``).
+"""The softening 3D-GCM point law (the paper's conclusion: "softening at the contact level"),
+as pure ``ti.func``s, and its host side (``softening_constants``, ``softening_closed_forms``);
+its bond-law records are in registry.py (``SOFTENING_LAWS``).
 
 A local point of normal stiffness ``kn`` and shear stiffness ``ks``, tensile strength ``Fnt``
 and cohesion ``Fs`` (eq. 19-20, weighted, SPEC §2) and friction ``mu``:
@@ -27,7 +28,7 @@ and cohesion ``Fs`` (eq. 19-20, weighted, SPEC §2) and friction ``mu``:
   branches (no lag of a step, no iteration; a branch that the shrinking envelope activates
   within the step is added and the step solved once more);
 * a point past its strength is POINT_SOFTENING (not a crack: neither logged nor counted); only
-  such a point's history is read and written (kernels.law_point_history), so the intact
+  such a point's history is read and written (bonds.law_point_history), so the intact
   points of a softening scene cost what the brittle law's do, plus a few flops;
 * when ``D`` reaches 1 within a step, or the point cannot soften (``1 - p Fnt - q Fs <= 0``: the
   elastic energy a point holds at its strength, ``sigma_t^2 d0 / (2 E_c)`` per unit area in
@@ -50,13 +51,17 @@ is linear over the step), and slips ``ds mu <Fn>`` (friction); so a pulled or sh
 releases ``G_f w_j pi Rb^2`` in all, to round-off. The step it cracks loses, as the brittle
 point's, its trial elastic energy minus the cracked point's, of which the friction ``mu Fn``
 times the slip of that return is slipped and the rest released (a tension crack: the energy of
-the step's midpoint, ``sqrt(E_before E_trial)``, as the brittle law's, laws._softening_point);
-a cracked point slips the force before the step times the slip (laws._gcm_point).
+the step's midpoint, ``sqrt(E_before E_trial)``, as the brittle law's, ``_softening_point``);
+a cracked point slips the force before the step times the slip (bond._gcm_point).
 """
+import math
+
+import numpy as np
 import taichi as ti
 
 from taichi_gcm.engine import columns, schema
-from taichi_gcm.engine.fields import vec2
+from taichi_gcm.engine.fields import f64, vec2, vec3
+from taichi_gcm.engine.laws.bond import gcm_closed_forms, gcm_constants, spring_energy
 
 
 @ti.func
@@ -189,3 +194,66 @@ def softening_point_law(U, fs, fs_old, state, h, kn, ks, fnt, fs_j, mu, fnc, gap
         elif lost > 0.0:
             slipped = fs_old.dot(fs_trial - fs) / ks    # the force before the step times the slip
     return Fn, fs, state, cracked_now, vec2(D, wp), vec2(released, slipped)
+
+
+@ti.func
+def _softening_load(bond_const: ti.template(), e, surface: ti.template(), cap: ti.template()):
+    """Bond e's constants of the softening law: ``gcm_load``'s six, the gap (0 without
+    ``surface``), the compressive cap [N] (0 without ``cap``); the critical opening and slip
+    are read by the point law only where a point yields (softening.softening_point_law)."""
+    gap, fnc = 0.0, 0.0
+    if ti.static(surface):
+        gap = bond_const[e, columns.BC_GAP]
+    if ti.static(cap):
+        fnc = bond_const[e, columns.BC_FNC]
+    return ti.Vector([bond_const[e, columns.BC_KN], bond_const[e, columns.BC_KN_T], bond_const[e, columns.BC_KS],
+                      bond_const[e, columns.BC_FNT], bond_const[e, columns.BC_FS], bond_const[e, columns.BC_MU], gap, fnc], f64)
+
+
+@ti.func
+def _softening_point(c, w: f64, U: f64, fs_old: vec2, vs: f64, vt: f64, dt: f64, state: ti.i32, h: vec2,
+                     U_before: f64, bond_const: ti.template(), e, normal_stiffness: ti.template(),
+                     surface: ti.template(), cap: ti.template()):
+    """``_gcm_point`` with the softening point law (softening.py), the point history ``h``
+    (D, w_p), the approach before the step ``U_before`` [m] and the bond's constants
+    ``bond_const[e]`` (read where a point yields): (Fn, Fs, state, cracked_now, energy, h). A point that cracks in tension releases the energy of the step's midpoint,
+    ``sqrt(E_before E_trial)`` minus what it keeps, as bonds.law_point has the brittle law's."""
+    kn_j = normal_stiffness(U, w, c[0], c[1])
+    ks_j = w * c[2]
+    fs = fs_old - (ks_j * dt) * vec2(vs, vt)
+    Fn, fs_new, state_new, cracked, h_new, lost = softening_point_law(
+        U, fs, fs_old, state, h, kn_j, ks_j, w * c[3], w * c[4], c[5], w * c[7], c[6], bond_const, e, surface, cap)
+    stored = spring_energy(Fn, fs_new.norm_sqr(), kn_j, ks_j)
+    released = lost[0]
+    if cracked != 0 and state_new == schema.POINT_TENSION:           # rare; dropped where unused
+        kn_b = normal_stiffness(U_before, w, c[0], c[1])
+        before = spring_energy(softening_normal_force(U_before, h[1], kn_b), fs_old.norm_sqr(), kn_b, ks_j)
+        released = ti.sqrt(before * (released + stored)) - stored
+    return Fn, fs_new, state_new, cracked, vec3(released, lost[1], stored), h_new
+
+
+def softening_constants(material, r_a, r_b, d0, layout) -> np.ndarray:
+    """``gcm_constants`` and the softening law's: ``w_c1 = 2 G_f1 / sigma_t``,
+    ``w_c2 = 2 G_f2 / tau`` [m], ``Fnc = sigma_c pi Rb^2`` [N] (with a cap)."""
+    c = gcm_constants(material, r_a, r_b, d0, layout)
+    c[:, columns.BC_WC1] = 2.0 * material.G_f1 / material.sigma_t
+    c[:, columns.BC_WC2] = 2.0 * material.G_f2 / material.tau
+    if material.sigma_c is not None:
+        c[:, columns.BC_FNC] = material.sigma_c * np.pi * np.minimum(r_a, r_b) ** 2
+    return c
+
+
+def softening_closed_forms(material, rb: float, d0: float, layout) -> dict:
+    """``gcm_closed_forms`` and, for the whole bond (a point: times ``w_j``), the fracture
+    energies ``G_f pi Rb^2`` [J], the critical opening and slip [m], and the elastic energy
+    at strength [J] above which a fracture energy softens (below it the point is brittle)."""
+    out = gcm_closed_forms(material, rb, d0, layout)
+    area = math.pi * rb ** 2
+    kn_t = material.E_tension * area / d0
+    out.update(energy_I=material.G_f1 * area, energy_II=material.G_f2 * area,
+               critical_opening=2.0 * material.G_f1 / material.sigma_t,
+               critical_slip=2.0 * material.G_f2 / material.tau,
+               brittle_energy_I=0.5 * out["tension"] ** 2 / kn_t,
+               brittle_energy_II=0.5 * out["shear_strength"] ** 2 / out["shear"],
+               compressive_cap=None if material.sigma_c is None else material.sigma_c * area)
+    return out

@@ -1,4 +1,4 @@
-"""The wall laws, as pure ``ti.func``s (laws.py imports them: ``laws.wall_overlap``...): a sphere
+"""The wall laws, as pure ``ti.func``s (re-exported by the package: ``laws.wall_overlap``...): a sphere
 against a rigid frictionless plane or bounded panel (SPEC §5) and the energy a panel gives where
 its weight under a sphere changes. Tested against closed forms in tests/test_laws.py.
 """
