@@ -40,7 +40,9 @@ def main(argv=None) -> int:
     backend.init("cpu", threads=args.threads)
     import numpy as np
     import taichi as ti
-    from taichi_gcm.engine import columns, kernels
+    from taichi_gcm.engine import columns
+    from taichi_gcm.engine.bonds import bond_phase
+    from taichi_gcm.engine.integrate import integrate_phase
     from taichi_gcm.engine.contacts import contact_phase
     from taichi_gcm.engine.materials import parameter_set
     from taichi_gcm.labtests.scene import SceneSettings, build_scene
@@ -55,16 +57,16 @@ def main(argv=None) -> int:
                     max_move: ti.f64, step: ti.i32, features: ti.template(), particle: h.v3_2, bond_vec: h.v3_2,
                     wall: nd_v3_2, wall_load: nd_f2, flags: nd_i, contact_vec: nd_v3_2, contact_csr: nd_i,
                     wall_lists: nd_i):
-        kernels.integrate_phase(csr, bond_vec, contact_csr, contact_vec, contact_const, particle_const,
-                                particle_kind, wall_geom, wall_const, dt, alpha, max_move, step, features,
-                                particle, wall, flags, wall_load, wall_lists)
+        integrate_phase(csr, bond_vec, contact_csr, contact_vec, contact_const, particle_const, particle_kind,
+                        wall_geom, wall_const, dt, alpha, max_move, step, features, particle, wall, flags,
+                        wall_load, wall_lists)
 
     @ti.kernel
     def k_bond(bond_ab: h.i2, bond_const: h.f2, layout: h.f2, particle_const: h.f2, particle: h.v3_2,
                dt: ti.f64, step: ti.i32, features: ti.template(),
                bond_vec: h.v3_2, point_f: h.f3, point_int: h.i3, flags: nd_i, log: nd_f2):
-        kernels.bond_phase(bond_ab, bond_const, layout, particle_const, particle, dt, step, features,
-                           bond_vec, point_f, point_int, flags, log)
+        bond_phase(bond_ab, bond_const, layout, particle_const, particle, dt, step, features,
+                   bond_vec, point_f, point_int, flags, log)
 
     @ti.kernel
     def k_contact(contact_pair: nd_i2, contact_const: nd_f, particle_const: h.f2, particle: h.v3_2,

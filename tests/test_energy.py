@@ -56,7 +56,7 @@ def test_bond_pulled_to_failure_releases_its_strain_energy():
     assert (ten, she) == (5, 0)
     b = sv.energy()
     at_crack = 0.5 * FNT ** 2 / KN                    # closed form: all of it is lost at the crack
-    # the energy of the step's midpoint, 1/2 Kn U_old U (kernels.law_point): within a step of it
+    # the energy of the step's midpoint, 1/2 Kn U_old U (bonds.law_point): within a step of it
     assert b["released"] == pytest.approx(at_crack, rel=1.0 / 1340)
     assert b["strain_intact"] == b["strain_cracked"] == 0.0
     assert abs(b["residual"]) < 1e-9                 # every joule the driver did is released

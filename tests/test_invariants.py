@@ -118,7 +118,7 @@ def test_bond_frame_update_is_the_exact_rotation():
     axis that is not of unit length (renormalised exactly)."""
     import taichi as ti
     from taichi_gcm.engine import backend
-    from taichi_gcm.engine import kernels, laws
+    from taichi_gcm.engine import bonds, laws
     from taichi_gcm.engine.fields import nd_f2
     backend.ensure_init()
 
@@ -140,7 +140,7 @@ def test_bond_frame_update_is_the_exact_rotation():
         a /= np.linalg.norm(a)
         b = a + turn * rng.normal(size=3)
         b /= np.linalg.norm(b)
-        if a @ b < kernels.BOND_TURN_COS:
+        if a @ b < bonds.BOND_TURN_COS:
             continue
         s = rng.normal(size=3)
         s -= (s @ a) * a

@@ -179,7 +179,7 @@ BY_NAME = {a.name: a for a in ARRAYS}
 POINT_INTACT, POINT_TENSION, POINT_SHEAR = 0, 1, 2
 # a point unbonded from the start (partial bonding, Material.slit_fraction): the point law treats
 # it as cracked (compression and friction only), but it never cracks, so it is never counted
-# or logged as a crack (crack counts come from state transitions, kernels.bond_point)
+# or logged as a crack (crack counts come from state transitions, bonds.bond_point)
 POINT_SLIT = 3
 # a point of the softening law past its strength, not yet cracked (0 < D < 1): the only state
 # whose history (point_f PT_D, PT_WP) is read; a POINT_INTACT point has D = 0 and w_p = 0
