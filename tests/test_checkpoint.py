@@ -237,14 +237,18 @@ def test_every_piece_of_run_state_is_checkpointed_or_derived(tiny):
     sv = Solver(sc.model, sync_every=50)
     sv.step(50)
     assert set(vars(sv)) == {"model", "state", "sync_every", "serial", "parallel_walls", "storage",
-                             "field_layout", "rebuilds", "overruns", "_reconstructed", "features", "_model_arrays",
-                             "_wall_followed", "_wall_reach", "contact_order", "_groups"}
+                             "field_layout", "rebuilds", "overruns", "crack_log", "features", "_model_arrays",
+                             "walls", "contact_order", "lists"}
+    assert set(vars(sv.crack_log)) == {"model", "reconstructed"}
+    assert set(vars(sv.walls)) == {"arrays", "followed", "reach"}
+    assert set(vars(sv.lists)) == {"model", "features", "by_index", "build_contacts", "build_wall_lists", "groups"}
     # serial, parallel_walls, storage, field_layout: derived (size, arch; same bits either way);
-    # contact_order: the Model's (its info, from the recipe's scene settings); _groups: the Model's
-    # particle and wall groups (all 0 unless a batch's);
-    # features: the Model's plus serial and parallel_walls; _model_arrays: the Model's arrays
-    # (but wall_const once set_wall_geometry changed it: stored with _wall_followed and
-    # _wall_reach, Solver.wall_geometry, as solver/wall_*)
+    # contact_order: the Model's (its info, from the recipe's scene settings); lists: its kernels,
+    # the features, the order and the Model's particle and wall groups (all 0 unless a batch's);
+    # crack_log.reconstructed: stored as solver/reconstructed;
+    # features: the Model's plus serial and parallel_walls; _model_arrays (= walls.arrays): the
+    # Model's arrays (but wall_const once set_wall_geometry changed it: stored with
+    # walls.followed and walls.reach, Solver.wall_geometry, as solver/wall_*)
     assert set(vars(sv.state)) == {"nd", "step"}
     arrays, meta = C.solver_arrays(sv)
     assert {k.split("/", 1)[1] for k in arrays if k.startswith("state/")} == set(sv.state.nd)

@@ -27,7 +27,7 @@ import numpy as np
 from taichi_gcm.engine import columns, schema
 from taichi_gcm.engine.model import Model, allocate
 from taichi_gcm.engine.solver import Solver
-from taichi_gcm.errors import InputError
+from taichi_gcm.errors import BlowUpError, InputError
 
 # host arrays of a Model with one row per particle, bond or wall (placeholders: a scene
 # without bonds or walls has one-row arrays for the kernels)
@@ -134,7 +134,6 @@ class Batch:
 
     def step(self, n: int) -> None:
         """``n`` steps of every scene (a blow-up names the scene and its own particle)."""
-        from taichi_gcm.errors import BlowUpError
         try:
             self.solver.step(n)
         except BlowUpError as exc:

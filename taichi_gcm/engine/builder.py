@@ -241,9 +241,8 @@ class ModelBuilder:
         contact_const = np.array([cmat.E_compression, cmat.eta, cmat.mu, skin]) if cmat else \
             np.array([0.0, 0.0, 0.0, skin])
         arrays["contact_const"] = contact_const
-        from taichi_gcm.engine.schema import CONTACT_ORDERS
-        if contact_order not in CONTACT_ORDERS:
-            raise InputError(f"contact_order must be one of {', '.join(CONTACT_ORDERS)}, got {contact_order!r}")
+        if contact_order not in schema.CONTACT_ORDERS:
+            raise InputError(f"contact_order must be one of {', '.join(schema.CONTACT_ORDERS)}, got {contact_order!r}")
         info = dict(critical_dt=crit, log_capacity=cap, dt_safety=dt_safety, skin=skin, contact_order=contact_order)
         return Model(mode=mode, dt=step_dt, alpha=float(alpha), max_move=float(max_move),
                      n_particles=N, n_bonds=M, n_points=P, n_walls=W, layout_name=layout_name, features=features,

@@ -37,6 +37,7 @@ from taichi_gcm.engine import columns, schema
 from taichi_gcm.engine.fields import STORAGES, f64, nd_f, nd_f2, nd_i, nd_i2, nd_v3_2, vec2
 from taichi_gcm.engine.walls import last_step_edge_work, touch
 from taichi_gcm.engine.laws import spring_energy, unbonded_stiffness, wall_contact
+from taichi_gcm.errors import InputError
 
 # columns of the per-particle output of the stored-energy kernel: elastic energy [J] of
 # intact points, cracked points, unbonded contacts, wall contacts; compressive point force
@@ -165,7 +166,7 @@ def stored_energy(solver, features=None) -> np.ndarray:
     [J] (W_EDGE, with ``Features.energy``); ``features``: what to compile in (default the
     solver's)."""
     m, st = solver.model, solver.state
-    mn, sn = solver._storage()
+    mn, sn = solver.kernel_arrays()
     out = ti.ndarray(f64, shape=(m.n_particles, N_STORED))
     gaps = ti.ndarray(f64, shape=(max(m.n_bonds, 1),))
     if m.n_bonds:
@@ -216,7 +217,6 @@ def compression_across_gaps(solver, stored=None) -> dict:
 
 def check_energy(model) -> None:
     """Refuse a budget this module cannot close: no accumulators, or applied forces."""
-    from taichi_gcm.errors import InputError
     if not model.features.energy:
         raise InputError("energy budget: finalize the Model with energy=True")
     if model.features.external:

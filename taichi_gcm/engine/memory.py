@@ -19,6 +19,7 @@ from taichi_gcm.engine.builder import ModelBuilder
 from taichi_gcm.engine.features import Features
 from taichi_gcm.engine.materials import parameter_set
 from taichi_gcm.engine.model import QUASI_STATIC
+from taichi_gcm.errors import InputError
 
 A1 = parameter_set("GCM-A1")
 R = 1e-3
@@ -65,7 +66,6 @@ def check_scene_memory(what: str, n_particles: int, n_bonds: int, points_per_bon
                        bonds_estimated: bool = False) -> int:
     """Refuse (InputError) a scene whose estimate exceeds the memory available; returns
     the estimate [bytes]. ``what`` names the specimen or file in the message."""
-    from taichi_gcm.errors import InputError
     need = scene_bytes_estimate(n_particles, n_bonds, points_per_bond)
     have = available_bytes()
     if have is not None and need > have:

@@ -15,8 +15,10 @@ import numpy as np
 import taichi as ti
 
 from taichi_gcm.engine import columns, schema
+from taichi_gcm.engine.backend import generation
 from taichi_gcm.engine.features import Features
 from taichi_gcm.engine.fields import TI_DTYPES
+from taichi_gcm.errors import InputError
 
 QUASI_STATIC, DYNAMIC = "quasi-static", "dynamic"
 
@@ -66,7 +68,6 @@ def to_fields(nd: dict, names, owner, soa: bool = False) -> None:
     if not names:
         return
     host = {k: nd[k].to_numpy() for k in names}        # (no kernel may run while a builder is open)
-    from taichi_gcm.engine.backend import generation
     key = (generation(), bool(soa), tuple((k, host[k].shape, host[k].dtype.str, vector_width(nd[k]))
                                           for k in names))
     free = _FREE_FIELDS.get(key)
@@ -266,7 +267,6 @@ class State:
     def set_external_force(self, index, f) -> None:
         """Applied force [N] (the Model must be finalized with external_forces=True)."""
         if self.nd["particle"].shape[1] <= columns.P_FEXT:
-            from taichi_gcm.errors import InputError
             raise InputError("set_external_force: finalize the Model with external_forces=True")
         self.set_rows(columns.P_FEXT, index, f)
 

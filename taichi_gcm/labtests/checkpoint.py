@@ -42,7 +42,7 @@ from taichi_gcm.errors import InputError
 from taichi_gcm.engine import schema
 from taichi_gcm.engine.model import State, to_nd
 from taichi_gcm.runio import atomic_write
-from taichi_gcm.engine.solver import CRACK_DTYPE
+from taichi_gcm.engine.crack_log import CRACK_DTYPE
 
 MAGIC = b"TGCMCKPT"
 FORMAT_VERSION = 1
