@@ -42,6 +42,7 @@ def main(argv=None) -> int:
     import taichi as ti
     from taichi_gcm.engine import columns
     from taichi_gcm.engine.bonds import bond_phase
+    from taichi_gcm.engine.fields import StepModel, StepState
     from taichi_gcm.engine.integrate import integrate_phase
     from taichi_gcm.engine.contacts import contact_phase
     from taichi_gcm.engine.materials import parameter_set
@@ -57,16 +58,22 @@ def main(argv=None) -> int:
                     max_move: ti.f64, step: ti.i32, features: ti.template(), particle: h.v3_2, bond_vec: h.v3_2,
                     wall: nd_v3_2, wall_load: nd_f2, flags: nd_i, contact_vec: nd_v3_2, contact_csr: nd_i,
                     wall_lists: nd_i):
-        integrate_phase(csr, bond_vec, contact_csr, contact_vec, contact_const, particle_const, particle_kind,
-                        wall_geom, wall_const, dt, alpha, max_move, step, features, particle, wall, flags,
-                        wall_load, wall_lists)
+        model = ti.static(StepModel(particle_const=particle_const, particle_kind=particle_kind, csr=csr,
+                                    wall_geom=wall_geom, wall_const=wall_const, contact_const=contact_const))
+        state = ti.static(StepState(particle=particle, bond_vec=bond_vec, wall=wall, wall_load=wall_load,
+                                    flags=flags, contact_vec=contact_vec, contact_csr=contact_csr,
+                                    wall_lists=wall_lists))
+        integrate_phase(model, state, dt, alpha, max_move, step, features)
 
     @ti.kernel
     def k_bond(bond_ab: h.i2, bond_const: h.f2, layout: h.f2, particle_const: h.f2, particle: h.v3_2,
                dt: ti.f64, step: ti.i32, features: ti.template(),
                bond_vec: h.v3_2, point_f: h.f3, point_int: h.i3, flags: nd_i, log: nd_f2):
-        bond_phase(bond_ab, bond_const, layout, particle_const, particle, dt, step, features,
-                   bond_vec, point_f, point_int, flags, log)
+        model = ti.static(StepModel(bond_ab=bond_ab, bond_const=bond_const, layout=layout,
+                                    particle_const=particle_const))
+        state = ti.static(StepState(particle=particle, bond_vec=bond_vec, point_f=point_f, point_int=point_int,
+                                    flags=flags, log=log))
+        bond_phase(model, state, dt, step, features)
 
     @ti.kernel
     def k_contact(contact_pair: nd_i2, contact_const: nd_f, particle_const: h.f2, particle: h.v3_2,

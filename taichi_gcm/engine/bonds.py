@@ -10,6 +10,8 @@ old normal to the new one, then the twist ``((w_A + w_B)/2 . n) dt`` about ``n``
 which is exactly the rotation SPEC §2 prescribes for the stored shear force: keeping
 the components in the rotating frame applies it for free.
 """
+from collections import namedtuple
+
 import taichi as ti
 
 from taichi_gcm.engine.columns import (BC_RB, B_E, B_F, B_MA, B_MB, B_N, B_S, FL_BLOW_KIND, FL_BLOW_PARTICLE,
@@ -25,11 +27,22 @@ UNROLL_POINTS = 8
 # a bond whose normal turns by more than 60 deg in one step is a blow-up (BLOW_BOND)
 BOND_TURN_COS = 0.5
 
+# Groups of a bond point's arguments, passed to the ti.funcs as ``ti.template()``: records
+# made at compile time of the caller's values and arrays, read by name (no copies, the same
+# compiled code as the flat argument lists)
+# the per-bond arrays a point reads and writes
+PointArrays = namedtuple("PointArrays", "bond_const point_f point_int flags log")
+# the bond's frame (unit normal n, in-plane axes s, t) and its contact point x0 [m]
+BondFrame = namedtuple("BondFrame", "n s t x0")
+# the relative motion at x0 in the frame (eq. 8): the velocity's components (c0n, c0s, c0t)
+# [m/s] and the spin difference's terms of a point's velocity along s (csn, cst: n, t) and
+# along t (ctn, cts: n, s) [rad/s]
+BondMotion = namedtuple("BondMotion", "c0n c0s c0t csn cst ctn cts")
+
 
 @ti.func
-def law_point(e, j, consts, wj, U, vs, vt, dt, law: ti.template(), bond_const: ti.template(), point_f: ti.template(),
-              point_int: ti.template()):
-    """The bond ``law``'s point (laws.BondLaw.point) at point j of bond e.
+def law_point(e, j, consts, wj, U, vs, vt, dt, law: ti.template(), arrays: ti.template()):
+    """The bond ``law``'s point (laws.BondLaw.point) at point j of bond e (``arrays``: PointArrays).
 
     A point that cracks in tension loses, in the energy budget, the energy of the step's
     midpoint, ``sqrt(E_before E_trial)`` (``1/2 kn U_old U`` for a normal spring), not its trial
@@ -37,28 +50,28 @@ def law_point(e, j, consts, wj, U, vs, vt, dt, law: ti.template(), bond_const: t
     (docs/engine.md, "Energy budget"); without it, each crack leaves half a step of work undone,
     which grows with the step's travel in a post-peak cascade (5.7% of W on ``small``). Only
     ``energy`` changes; unused, the second call is compiled out."""
-    fs_old = vec2(point_f[e, j, PT_FS], point_f[e, j, PT_FT])
-    Fn, fs, state, cracked, energy = law.point(consts, wj, U, fs_old, vs, vt, dt, point_int[e, j, PI_STATE])
+    fs_old = vec2(arrays.point_f[e, j, PT_FS], arrays.point_f[e, j, PT_FT])
+    Fn, fs, state, cracked, energy = law.point(consts, wj, U, fs_old, vs, vt, dt, arrays.point_int[e, j, PI_STATE])
     if cracked != 0 and state == POINT_TENSION:
-        _, _, _, _, before = law.point(consts, wj, point_f[e, j, PT_U], fs_old, 0.0, 0.0, dt, POINT_INTACT)
+        _, _, _, _, before = law.point(consts, wj, arrays.point_f[e, j, PT_U], fs_old, 0.0, 0.0, dt, POINT_INTACT)
         energy[0] = ti.sqrt(before[2] * (energy[0] + energy[2])) - energy[2]
     return Fn, fs, state, cracked, energy
 
 
 @ti.func
-def law_point_history(e, j, consts, wj, U, vs, vt, dt, law: ti.template(), bond_const: ti.template(),
-                      point_f: ti.template(), point_int: ti.template()):
+def law_point_history(e, j, consts, wj, U, vs, vt, dt, law: ti.template(), arrays: ti.template()):
     """``law_point`` of a law with a point history (laws.BondLaw.history), the columns point_f
     (PT_D, PT_WP) only its scenes allocate: read only for a POINT_SOFTENING point (an intact
     one has none: zeros), written only where the point softens or cracks; a point that starts
     softening gets its state here (a crack's is written by the caller, with its record). The
     approach before the step goes with it (the law's energy terms: the step's midpoint)."""
+    point_f, point_int = ti.static(arrays.point_f, arrays.point_int)
     state0 = point_int[e, j, PI_STATE]
     h = vec2(0.0, 0.0)
     if state0 == POINT_SOFTENING:
         h = vec2(point_f[e, j, PT_D], point_f[e, j, PT_WP])
     Fn, fs, state, cracked, energy, h = law.point(consts, wj, U, vec2(point_f[e, j, PT_FS], point_f[e, j, PT_FT]),
-                                                  vs, vt, dt, state0, h, point_f[e, j, PT_U], bond_const, e)
+                                                  vs, vt, dt, state0, h, point_f[e, j, PT_U], arrays.bond_const, e)
     if state == POINT_SOFTENING or cracked != 0:
         point_f[e, j, PT_D] = h[0]
         point_f[e, j, PT_WP] = h[1]
@@ -71,24 +84,24 @@ LAW_POINT = {False: law_point, True: law_point_history}          # by BondLaw.hi
 
 
 @ti.func
-def bond_point(e, j, layout: ti.template(), R, c0n, c0s, c0t, csn, cst, ctn, cts, n, s, t, x0,
-               dt, step, consts, law: ti.template(), bond_const: ti.template(), point_f: ti.template(),
-               point_int: ti.template(), flags: ti.template(), log: ti.template()):
-    """Local point j of bond e: kinematics (eq. 8-10), the bond ``law``'s point (trial
-    forces, eq. 11-12, and the point law, with the bond's ``consts`` from ``law.load``),
-    the crack record. Returns its contributions (Fn, Fs_s, Fs_t, t Fn, s Fn,
+def bond_point(e, j, layout: ti.template(), R, frame: ti.template(), motion: ti.template(), dt, step, consts,
+               law: ti.template(), arrays: ti.template()):
+    """Local point j of bond e of radius R [m]: kinematics (eq. 8-10) from the bond's
+    ``frame`` (BondFrame) and relative ``motion`` (BondMotion), the bond ``law``'s point
+    (trial forces, eq. 11-12, and the point law, with the bond's ``consts`` from
+    ``law.load``), the crack record (``arrays``: PointArrays). Returns its contributions (Fn, Fs_s, Fs_t, t Fn, s Fn,
     s Fs_t - t Fs_s) to the bond's resultant, and its energy terms (laws: released, slipped,
     stored [J])."""
     pa = R * layout[j, 0]
     pb = R * layout[j, 1]
     wj = layout[j, 2]
+    point_f, point_int, flags, log = ti.static(arrays.point_f, arrays.point_int, arrays.flags, arrays.log)
     # point velocity v_j = v0 + dw x (pa s + pb t), in the bond frame
-    vn = c0n + pa * csn + pb * ctn
-    vs = c0s + pb * cts
-    vt = c0t + pa * cst
+    vn = motion.c0n + pa * motion.csn + pb * motion.ctn
+    vs = motion.c0s + pb * motion.cts
+    vt = motion.c0t + pa * motion.cst
     U = point_f[e, j, PT_U] - vn * dt                           # approach > 0
-    Fn, fs, state, cracked, energy = ti.static(LAW_POINT[law.history])(e, j, consts, wj, U, vs, vt, dt, law,
-                                                                       bond_const, point_f, point_int)
+    Fn, fs, state, cracked, energy = ti.static(LAW_POINT[law.history])(e, j, consts, wj, U, vs, vt, dt, law, arrays)
     point_f[e, j, PT_U] = U
     point_f[e, j, PT_FS] = fs[0]
     point_f[e, j, PT_FT] = fs[1]
@@ -98,26 +111,28 @@ def bond_point(e, j, layout: ti.template(), R, c0n, c0s, c0t, csn, cst, ctn, cts
         ti.atomic_add(flags[FL_TENSION + state - POINT_TENSION], 1)
         slot = ti.atomic_add(flags[FL_LOG_COUNT], 1)
         if slot < log.shape[0]:
-            xj = x0 + pa * s + pb * t
+            xj = frame.x0 + pa * frame.s + pb * frame.t
             log[slot, 0] = e
             log[slot, 1] = j
             log[slot, 2] = state
             log[slot, 3] = step
             for c in ti.static(range(3)):
                 log[slot, 4 + c] = xj[c]
-                log[slot, 7 + c] = n[c]
+                log[slot, 7 + c] = frame.n[c]
         else:
             flags[FL_LOG_OVERFLOW] = 1
     return vec6(Fn, fs[0], fs[1], pb * Fn, pa * Fn, pa * fs[1] - pb * fs[0]), energy
 
 
 @ti.func
-def bond_phase(bond_ab: ti.template(), bond_const: ti.template(), layout: ti.template(),
-               particle_const: ti.template(), particle: ti.template(), dt: f64, step: ti.i32,
-               features: ti.template(), bond_vec: ti.template(), point_f: ti.template(), point_int: ti.template(),
-               flags: ti.template(), log: ti.template()):
+def bond_phase(model: ti.template(), state: ti.template(), dt: f64, step: ti.i32, features: ti.template()):
     """Per bond: the 3D-GCM contact. Writes the force on B and the moments on A and on B
-    about their centres into ``bond_vec`` [N, N m]; cracks are appended to ``log``."""
+    about their centres into ``bond_vec`` [N, N m]; cracks are appended to ``log``.
+    ``model``, ``state``: the step's arrays (fields.StepModel, StepState)."""
+    bond_ab, bond_const, layout, particle_const = ti.static(model.bond_ab, model.bond_const, model.layout,
+                                                            model.particle_const)
+    particle, bond_vec, point_f, point_int, flags, log = ti.static(state.particle, state.bond_vec, state.point_f,
+                                                                   state.point_int, state.flags, state.log)
     n_points = ti.static(features.n_points)
     if ti.static(features.serial):
         ti.loop_config(serialize=True)
@@ -163,20 +178,19 @@ def bond_phase(bond_ab: ti.template(), bond_const: ti.template(), layout: ti.tem
         ctn, cts = dw.dot(s), -dwn
         consts = features.bond_law.load(bond_const, e)
         R = bond_const[e, BC_RB]
+        arrays = ti.static(PointArrays(bond_const, point_f, point_int, flags, log))
+        frame = ti.static(BondFrame(n, s, t, x0))
+        motion = ti.static(BondMotion(c0n, c0s, c0t, csn, cst, ctn, cts))
         acc = vec6(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         lost = vec3(0.0, 0.0, 0.0)
         if ti.static(n_points <= UNROLL_POINTS):
             for j in ti.static(range(n_points)):
-                part, energy = bond_point(e, j, layout, R, c0n, c0s, c0t, csn, cst, ctn, cts, n, s, t, x0,
-                                          dt, step, consts, features.bond_law, bond_const,
-                                          point_f, point_int, flags, log)
+                part, energy = bond_point(e, j, layout, R, frame, motion, dt, step, consts, features.bond_law, arrays)
                 acc += part
                 lost += energy
         else:
             for j in range(n_points):
-                part, energy = bond_point(e, j, layout, R, c0n, c0s, c0t, csn, cst, ctn, cts, n, s, t, x0,
-                                          dt, step, consts, features.bond_law, bond_const,
-                                          point_f, point_int, flags, log)
+                part, energy = bond_point(e, j, layout, R, frame, motion, dt, step, consts, features.bond_law, arrays)
                 acc += part
                 lost += energy
         if ti.static(features.energy):

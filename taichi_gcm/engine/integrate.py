@@ -61,15 +61,18 @@ def gather(i, csr: ti.template(), bond_vec: ti.template(), contact_csr: ti.templ
 
 
 @ti.func
-def integrate_phase(csr: ti.template(), bond_vec: ti.template(), contact_csr: ti.template(),
-                    contact_vec: ti.template(), contact_const: ti.template(), particle_const: ti.template(),
-                    particle_kind: ti.template(), wall_geom: ti.template(), wall_const: ti.template(),
-                    dt: f64, alpha: f64, max_move: f64, step: ti.i32, features: ti.template(),
-                    particle: ti.template(), wall: ti.template(), flags: ti.template(),
-                    wall_load: ti.template(), wall_lists: ti.template()):
+def integrate_phase(model: ti.template(), state: ti.template(), dt: f64, alpha: f64, max_move: f64,
+                    step: ti.i32, features: ti.template()):
     """Wall reactions, then per particle: gather, wall contacts, scaled or real masses,
-    damping and the centred-difference update; then the walls move.
+    damping and the centred-difference update; then the walls move. ``model``, ``state``:
+    the step's arrays (fields.StepModel, StepState).
     ``particle[:, P_F/P_M]`` keep the contact force and moment of the step."""
+    csr, contact_const, particle_const, particle_kind, wall_geom, wall_const = ti.static(
+        model.csr, model.contact_const, model.particle_const, model.particle_kind, model.wall_geom,
+        model.wall_const)
+    particle, bond_vec, contact_csr, contact_vec, wall, wall_load, wall_lists, flags = ti.static(
+        state.particle, state.bond_vec, state.contact_csr, state.contact_vec, state.wall, state.wall_load,
+        state.wall_lists, state.flags)
     n_walls = wall.shape[0]
     n_particles = particle.shape[0]
     if ti.static(features.walls):

@@ -19,7 +19,8 @@ The arrays are declared in schema.py (columns, units). The hot arrays arrive as
 (``make_advance(fields.FIELD_HOT)``); the others are always ndarrays. The one static
 template argument, ``features`` (features.Features), compiles out what a scene does not
 use (point count, bond law, quasi-static or dynamic masses, walls, servo, unbonded
-contacts, applied forces). ``step_args`` assembles the arguments by name.
+contacts, applied forces). ``step_args`` assembles the arguments by name; the kernel packs
+them into two records by name (fields.StepModel, StepState) for its phases.
 """
 import inspect
 
@@ -27,7 +28,7 @@ import taichi as ti
 
 from taichi_gcm.engine.bonds import bond_phase
 from taichi_gcm.engine.contacts import contact_phase
-from taichi_gcm.engine.fields import STORAGES, f64, nd_f, nd_f2, nd_i, nd_i2, nd_v3_2
+from taichi_gcm.engine.fields import STORAGES, StepModel, StepState, f64, nd_f, nd_f2, nd_i, nd_i2, nd_v3_2
 from taichi_gcm.engine.integrate import integrate_phase
 
 
@@ -52,12 +53,16 @@ def make_advance(hot):
         the particles there (so a bond's increments always match the motion exactly).
         ``features.serial`` runs every loop on one thread (small scenes: a parallel loop
         costs ~0.1 ms to dispatch here, more than a few thousand bonds take to compute)."""
-        integrate_phase(csr, bond_vec, contact_csr, contact_vec, contact_const, particle_const, particle_kind,
-                        wall_geom, wall_const, dt, alpha, max_move, step, features,
-                        particle, wall, flags, wall_load, wall_lists)
+        model = ti.static(StepModel(bond_ab=bond_ab, bond_const=bond_const, layout=layout,
+                                    particle_const=particle_const, particle_kind=particle_kind, csr=csr,
+                                    wall_geom=wall_geom, wall_const=wall_const, contact_const=contact_const))
+        state = ti.static(StepState(particle=particle, bond_vec=bond_vec, point_f=point_f, point_int=point_int,
+                                    wall=wall, wall_load=wall_load, flags=flags, log=log,
+                                    contact_pair=contact_pair, contact_vec=contact_vec, contact_csr=contact_csr,
+                                    wall_lists=wall_lists))
+        integrate_phase(model, state, dt, alpha, max_move, step, features)
         if ti.static(features.bonds):
-            bond_phase(bond_ab, bond_const, layout, particle_const, particle, dt, step + 1, features,
-                       bond_vec, point_f, point_int, flags, log)
+            bond_phase(model, state, dt, step + 1, features)
         if ti.static(features.contacts):
             contact_phase(contact_pair, contact_const, particle_const, particle, dt, features.serial,
                           features.energy, flags, contact_vec)
