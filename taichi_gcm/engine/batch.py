@@ -1,4 +1,4 @@
-"""A batch: independent scenes stepped together, one kernel launch per step for all (issue 15).
+"""A batch: independent scenes stepped together, one kernel launch per step for all.
 
 ``Batch(models)`` concatenates the scenes' Models into one (``merge``: particles, bonds and
 walls one scene after another, indices shifted) and steps it with one Solver. The scenes

@@ -23,9 +23,12 @@ BC_KT = 7  # [N/m] eq. 18 translational stiffness
 BC_KTH_A = 8  # [N m] eq. 18 rotational stiffness, side A
 BC_KTH_B = 9  # [N m] eq. 18 rotational stiffness, side B
 BC_GAP = 10  # [m] initial surface gap max(d0 - R_A - R_B, 0) (only with surface_contact)
-BC_WC1 = 11  # [m] critical crack opening 2 G_f1 / sigma_t of the softening law (0: brittle in tension) (only with softening)
+# [m] critical crack opening 2 G_f1 / sigma_t of the softening law (0: brittle in tension) (only with
+# softening)
+BC_WC1 = 11
 BC_WC2 = 12  # [m] critical slip 2 G_f2 / tau of the softening law (0: brittle in shear) (only with softening)
-BC_FNC = 13  # [N] compressive cap sigma_c pi Rb^2 of the friction term of the shear strength (only with compressive_cap)
+# [N] compressive cap sigma_c pi Rb^2 of the friction term of the shear strength (only with compressive_cap)
+BC_FNC = 13
 N_BOND_CONST = 14
 
 # layout (model, point): the local-point layout (layouts.py)
@@ -53,7 +56,9 @@ WC_KMOD = 0  # [Pa] stiffness modulus factor E_c (k_w = KMOD pi r)
 WC_HALF1 = 1  # [m] panel half extent along e1 (<= 0: unbounded)
 WC_HALF2 = 2  # [m] panel half extent along e2
 WC_VMAX = 3  # [m/step] servo travel limit
-WC_BAND1 = 4  # [-] edge band along e1 where the panel's force ramps to 0 at its edge, a fraction of HALF1 (0: a hard edge)
+# [-] edge band along e1 where the panel's force ramps to 0 at its edge, a fraction of HALF1 (0: a hard
+# edge)
+WC_BAND1 = 4
 WC_BAND2 = 5  # [-] edge band along e2, a fraction of HALF2
 N_WALL_CONST = 6
 
@@ -72,9 +77,16 @@ P_F = 3  # [N] contact force of the last step
 P_M = 4  # [N m] contact moment of the last step
 P_XREF = 5  # [m] position at the last neighbour rebuild (only with walls|contacts)
 P_FEXT = 6  # [N] applied force (only with external)
-P_E = 7  # [J] energy: (damping work so far, kinetic energy now, friction work of its unbonded contacts so far) (only with energy)
-P_E0 = 8  # [J] (energy stored at step 0 in its bonds (A side), contacts (i side) and walls, work done so far by what prescribes its motion, 0) (only with energy)
-P_EW = 9  # [J] (work done on it so far by bounded panels whose footprint switched a contact on or off, by the host's changes of the walls (Solver.set_wall_geometry); kinetic energy its scaled masses' changes gave it so far) (only with energy)
+# [J] energy: (damping work so far, kinetic energy now, friction work of its unbonded contacts so far) (only
+# with energy)
+P_E = 7
+# [J] (energy stored at step 0 in its bonds (A side), contacts (i side) and walls, work done so far by what
+# prescribes its motion, 0) (only with energy)
+P_E0 = 8
+# [J] (work done on it so far by bounded panels whose footprint switched a contact on or off, by the host's
+# changes of the walls (Solver.set_wall_geometry); kinetic energy its scaled masses' changes gave it so far)
+# (only with energy)
+P_EW = 9
 N_PARTICLE = 10
 
 # bond_vec (state, bond): per-bond frame and resultant

@@ -19,7 +19,7 @@ are sorted by partner index, so the per-particle gather adds its contacts in an 
 grid decides; a candidate that does not touch adds exactly zero. A run's bits then do not
 depend on the grid's origin and cell size, the skin or when the lists are rebuilt, which
 is what lets a batch of scenes (engine/batch.py) repeat each scene alone. "grid" keeps the
-order of the cell scan (the runs before session 10, bit for bit).
+order of the cell scan (the earlier runs' order, bit for bit).
 
 Groups: a particle only pairs with particles, and a wall only lists particles, of its own
 group (``group``, ``wall_group``: all 0 in a single scene; a batch's scenes each have one).

@@ -22,6 +22,7 @@ modules read it; the kernels read it and columns.py; neither reads the other).
 """
 from __future__ import annotations
 
+import textwrap
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -194,7 +195,7 @@ CRACKED_CONTACTS = ("bond", "surface")
 DEFAULT_CRACKED_CONTACT = "surface"
 # order of each particle's unbonded-contact candidates (contacts.py): by partner "index"
 # (a run's bits independent of the search grid, the skin and the rebuild times), or the
-# "grid" scan order of the runs before session 10
+# "grid" scan order of the earlier runs (their bits)
 CONTACT_ORDERS = ("index", "grid")
 DEFAULT_CONTACT_ORDER = "index"
 # blow-up kinds: NaN/Inf; runaway motion; a bond whose normal turned by more than 60 deg
@@ -238,8 +239,12 @@ def columns_source() -> str:
         lines += ["", f"# {a.name} ({a.owner}, {a.entity}): {a.doc}"]
         at = 0
         for c in a.columns:
-            note = f"  # [{c.unit}] {c.doc}" + (f" (only with {c.feature})" if c.feature else "")
-            lines.append(f"{a.prefix}_{c.name} = {at}{note}")
+            note = f"[{c.unit}] {c.doc}" + (f" (only with {c.feature})" if c.feature else "")
+            line = f"{a.prefix}_{c.name} = {at}"
+            if len(line) + 4 + len(note) <= 110:
+                lines.append(f"{line}  # {note}")
+            else:                                   # a long meaning: its comment above, wrapped
+                lines += ["# " + part for part in textwrap.wrap(note, 106)] + [line]
             at += c.width
         lines.append(f"N_{a.name.upper()} = {at}")
     return "\n".join(lines) + "\n"
