@@ -18,7 +18,7 @@ from taichi_gcm.engine.columns import (BC_RB, B_E, B_F, B_MA, B_MB, B_N, B_S, FL
                                        FL_BLOW_STEP, FL_FROZEN, FL_LOG_COUNT, FL_LOG_OVERFLOW, FL_TENSION,
                                        PC_R, PI_STATE, PI_STEP, PT_D, PT_FS, PT_FT, PT_U, PT_WP, P_V, P_W,
                                        P_X)
-from taichi_gcm.engine.schema import (BLOW_BOND, POINT_INTACT, POINT_SOFTENING, POINT_TENSION)
+from taichi_gcm.engine.schema import BLOW_BOND, POINT_INTACT, POINT_SOFTENING, POINT_TENSION
 from taichi_gcm.engine.fields import f64, vec2, vec3, vec6
 from taichi_gcm.engine.laws import rotate_frame
 

@@ -97,7 +97,7 @@ class Solver:
         arguments assembled once by name (kernels.step_args), only the step index changing
         between launches; ``check`` follows each chunk."""
         m, s = self.model, self.state
-        advance = kernels.ADVANCE[self.storage]
+        advance, at = kernels.ADVANCE[self.storage], kernels.STEP_AT
         done = 0
         while done < n:
             chunk = min(self.sync_every, n - done)
@@ -105,7 +105,7 @@ class Solver:
             args = kernels.step_args(dict(mn, **sn, dt=m.dt, alpha=m.alpha, max_move=m.max_move, step=s.step,
                                           features=self.features))
             for _ in range(chunk):
-                args[kernels.STEP_AT] = s.step
+                args[at] = s.step
                 advance(*args)
                 s.step += 1
             done += chunk
