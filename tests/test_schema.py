@@ -90,8 +90,10 @@ def test_memory_report_is_the_declaration():
 
 def test_data_modules_do_not_import_the_kernels():
     import importlib
-    for name in ("engine.schema", "engine.model", "engine.builder", "engine.features", "engine.fields",
-                 "engine.laws", "labtests.checkpoint", "engine.memory"):
+    for name in ("engine.schema", "engine.columns", "engine.model", "engine.builder", "engine.features",
+                 "engine.fields", "engine.laws", "engine.laws.bond", "engine.laws.softening", "engine.laws.registry",
+                 "engine.laws.unbonded", "engine.laws.wall", "engine.laws.motion", "engine.laws.frame",
+                 "labtests.checkpoint", "engine.memory"):
         tree = ast.parse(Path(importlib.import_module(f"taichi_gcm.{name}").__file__).read_text())
         imported = {alias.name for node in ast.walk(tree) if isinstance(node, (ast.Import, ast.ImportFrom))
                     for alias in node.names} | {node.module or "" for node in ast.walk(tree)
