@@ -6,7 +6,7 @@ specimen.load_parameter_sets). All values here are SI (Pa). ``E_tension`` and ``
 ``E_c`` of eq. 19 used when a local point is in tension (``U < 0``) or compression
 (``U >= 0``); sets with one modulus have them equal. ``Ks = eta * Kn(compression)``.
 The softening law's parameters (fracture energies, partial bonding, compressive cap;
-engine/softening.py, docs/engine.md "Softening point law") default to the brittle law of
+engine/laws/softening.py, docs/engine.md "Softening point law") default to the brittle law of
 the paper: the Table 1 sets leave them at their defaults.
 """
 from __future__ import annotations

@@ -90,7 +90,7 @@ REFERENCE = {
 }
 REFERENCE["checkpointed"] = REFERENCE["resumed"] = REFERENCE["uniaxial"]   # the same run
 # the triaxial run above is made with the membrane panels' hard edges of before (their edge
-# bands set to 0, labtests.scene.PANEL_EDGE_BAND); with the edge bands of issue 16 (a panel's
+# bands set to 0, runner.scene.PANEL_EDGE_BAND); with the edge bands of issue 16 (a panel's
 # force ramps to 0 over its overlap with its neighbours) the same run gives these, stored on
 # the commit that made them (docs/engine.md, "Walls")
 EDGE_BANDS = {

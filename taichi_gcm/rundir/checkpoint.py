@@ -44,7 +44,7 @@ from taichi_gcm.genesis.assembly import Assembly
 from taichi_gcm.rundir.formats import CHECKPOINT_DIR
 from taichi_gcm.rundir.states import CHECKPOINT_RE, checkpoint_files  # noqa: F401  (the one listing of checkpoints/)
 from taichi_gcm.rundir.writer import HISTORY_COLUMNS, atomic_write
-from taichi_gcm.engine.solver import CRACK_DTYPE
+from taichi_gcm.engine.crack_log import CRACK_DTYPE
 
 MAGIC = b"TGCMCKPT"
 FORMAT_VERSION = 1

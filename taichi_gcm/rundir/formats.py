@@ -22,7 +22,7 @@ history.csv, one row per record, compression positive:
     nan. Readers read columns by name.
 membrane.csv (tests with a membrane and a confinement > 0), one row per loading record:
     step, axial_strain, then per ring of panels (ring_0 the bottom level) the confinement it
-    holds (the ring's panel force over its contacted area, ``labtests.scene.contacted_area``)
+    holds (the ring's panel force over its contacted area, ``runner.scene.contacted_area``)
     over the target confinement (1 = held)
 energy.csv (runs with --energy), one row per record: step, axial_strain, the terms of the energy
     budget in J (ENERGY_TERMS: W = boundary_work + panel_edge_work + wall_host_work + mass_scaling

@@ -79,7 +79,7 @@ SCHEDULER_TIMEOUT_S = 5.0     # how long --scheduler may take to accept a connec
 def check_campaign(settings: CampaignSettings, workers: int = 1, scheduler: str | None = None) -> list[RunRequest]:
     """Every input of a campaign, before its directory is made or genesis runs: the sets
     (at least one, each once), the confinements, the worker count (at most 4 x the usable
-    cores, as --threads), each run's request (labtests.request.check_request) and, with
+    cores, as --threads), each run's request (runner.request.check_request) and, with
     ``scheduler``, that a scheduler answers there. Returns the plan; InputError otherwise."""
     from taichi_gcm.engine.backend import check_threads
     from taichi_gcm.runner.request import check_request
@@ -142,7 +142,7 @@ def _worker(reqs, out_dirs, threads: int, command=None) -> list[dict]:
 
 def run_unit(reqs, out_dirs, command=None) -> list[dict]:
     """One request alone (``request.run_request``), or several on one batch
-    (``labtests.batch.run_requests``: each scene's numbers are its run alone's); the first
+    (``runner.batch.run_requests``: each scene's numbers are its run alone's); the first
     failure is raised once every scene of the batch has ended."""
     if len(reqs) == 1:
         from taichi_gcm.runner.request import run_request

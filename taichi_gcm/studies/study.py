@@ -122,7 +122,7 @@ def with_knobs(s: StudySettings, quick: bool = False, rates=None, layouts=None, 
 
 
 def check_study(s: StudySettings) -> None:
-    """Every run of the study checked (labtests.request.check_request) before its directory is made
+    """Every run of the study checked (runner.request.check_request) before its directory is made
     or genesis runs (the runs ``_measure`` makes); at least one rate and one layout."""
     from taichi_gcm.errors import InputError
     from taichi_gcm.runner.request import check_request
