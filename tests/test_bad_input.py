@@ -852,7 +852,8 @@ def test_memory_constants_are_not_below_the_measurement():
     """The estimate's bytes per particle, bond and bond point are at least what the
     engine allocates (memory_layout measures it), and not stale by more than 2x."""
     from taichi_gcm.engine import memory
-    measured = memory.memory_layout()
+    from taichi_gcm.verification.memory import memory_layout
+    measured = memory_layout()
     for key, declared in (("per_particle", memory.BYTES_PER_PARTICLE), ("per_bond", memory.BYTES_PER_BOND),
                           ("per_bond_point", memory.BYTES_PER_BOND_POINT)):
         assert measured[key] <= declared + 1e-6 <= 2 * measured[key] + 1e-6, (key, measured[key], declared)

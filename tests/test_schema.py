@@ -11,7 +11,8 @@ from taichi_gcm.engine import backend, columns, schema
 from taichi_gcm.engine.builder import ModelBuilder
 from taichi_gcm.errors import InputError
 from taichi_gcm.materials import parameter_set
-from taichi_gcm.engine.memory import declared_layout, memory_layout
+from taichi_gcm.engine.memory import declared_layout
+from taichi_gcm.verification.memory import memory_layout
 from taichi_gcm.engine.model import is_field, vector_width
 from taichi_gcm.verification.cube import lattice_cube
 from taichi_gcm.engine.solver import Solver

@@ -1,9 +1,10 @@
 """Memory of a scene, measured: bytes per particle, per bond and per bond point; and the
 estimate that refuses a scene too large for this machine before anything is allocated.
 
-``memory_layout`` fits the bytes of every allocated array (``Model.memory_bytes`` +
-``State.memory_bytes``) of cube scenes of three sizes and three layouts; reported by
-``taichi-gcm stability`` and docs/stability.md. ``check_scene_memory`` compares
+``verification.memory.memory_layout`` fits the bytes of every allocated array
+(``Model.memory_bytes`` + ``State.memory_bytes``) of cube scenes of three sizes and three
+layouts; reported by ``taichi-gcm stability`` and docs/stability.md; ``declared_layout`` gives
+the same numbers from the schema's declarations. ``check_scene_memory`` compares
 ``scene_bytes_estimate`` (the fitted bytes, stated below as constants, times HOST_FACTOR)
 with the memory available (docs/reliability.md).
 """
@@ -11,18 +12,10 @@ from __future__ import annotations
 
 import os
 
-import numpy as np
-
 from taichi_gcm.engine import schema
-from taichi_gcm.genesis.assembly import lattice_cube
-from taichi_gcm.engine.builder import ModelBuilder
 from taichi_gcm.engine.features import Features
-from taichi_gcm.materials import parameter_set
-from taichi_gcm.engine.model import QUASI_STATIC
 from taichi_gcm.errors import InputError
 
-A1 = parameter_set("GCM-A1")
-R = 1e-3
 
 # Bytes of the engine's arrays, as memory_layout() measures them (tests/test_bad_input.py
 # checks that none is below the measurement).
@@ -76,20 +69,6 @@ def check_scene_memory(what: str, n_particles: int, n_bonds: int, points_per_bon
     return need
 
 
-def _scene_bytes(n_side, layout, contacts=False, walls=False):
-    x, r, edges = lattice_cube(n_side, seed=11)
-    b = ModelBuilder()
-    b.add_particles(x, r)
-    b.add_bonds(edges, A1, layout=layout)
-    if walls:
-        b.add_wall((0, 0, -R), (0, 0, 1))
-        b.add_wall((0, 0, x[:, 2].max() + R), (0, 0, -1))
-    m = b.finalize(mode=QUASI_STATIC, contacts=contacts)
-    st = m.state()
-    return m, {**{f"model.{k}": v for k, v in m.memory_bytes().items()},
-               **{f"state.{k}": v for k, v in st.memory_bytes().items()}}
-
-
 # the arrays of the fit: every one but the run-sized crack log and the contact and wall lists
 FIT_ARRAYS = tuple(a.name for a in schema.ARRAYS if a.name not in
                    ("log", "contact_pair", "contact_vec", "contact_start", "contact_csr", "wall_lists"))
@@ -104,27 +83,3 @@ def declared_layout(features=Features(bonds=True)) -> dict:
     per_particle, per_bond, per_layout_point = total(1, 0, 0) - base, total(0, 1, 0) - base, total(0, 0, 1) - base
     return dict(per_particle=per_particle, per_bond=per_bond, per_layout_point=per_layout_point,
                 per_bond_point=total(0, 1, 1) - base - per_bond - per_layout_point)
-
-
-def memory_layout() -> dict:
-    """Bytes per particle, per bond and per bond point, measured: the allocated arrays of
-    cube scenes of three sizes and three layouts (pcm, gcm5, rings(2,6)) are fitted by
-    ``bytes = a N + b M + c M P + e P + d`` (least squares; exact when every array is
-    linear in the scene's sizes; ``e P`` is the layout table itself). The crack log and the unbonded-contact lists are reported
-    apart: their capacities follow the run (cracks, touching pairs), not the scene."""
-    rows, targets = [], []
-    for n_side in (3, 4, 5):
-        for layout in ("pcm", "gcm5", "rings(2,6)"):
-            m, mem = _scene_bytes(n_side, layout)
-            fixed = sum(v for k, v in mem.items() if k != "state.log")
-            rows.append([m.n_particles, m.n_bonds, m.n_bonds * m.n_points, m.n_points, 1.0])
-            targets.append(fixed)
-    coef, *_ = np.linalg.lstsq(np.array(rows, float), np.array(targets, float), rcond=None)
-    fit_error = float(np.abs(np.array(rows) @ coef - targets).max())
-    m, plain = _scene_bytes(5, "gcm5")
-    _, full = _scene_bytes(5, "gcm5", contacts=True, walls=True)
-    extra = {k: full[k] - plain.get(k, 0) for k in full if full[k] != plain.get(k, 0)}
-    return dict(per_particle=float(coef[0]), per_bond=float(coef[1]), per_bond_point=float(coef[2]),
-                per_layout_point=float(coef[3]), constant=float(coef[4]), fit_max_error_bytes=fit_error,
-                log_bytes_per_row=schema.LOG_COLS * 8, log_rows_gcm5_125=int(plain["state.log"] // (schema.LOG_COLS * 8)),
-                contacts_and_walls_extra_bytes_per_particle={k: v / m.n_particles for k, v in extra.items()})

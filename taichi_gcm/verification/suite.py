@@ -2,7 +2,7 @@
 quasi-static and dynamic mode and reports them (``taichi-gcm stability``).
 
 ``run_suite`` runs a selection and writes ``stability.json`` / ``stability.md``;
-``memory_layout`` (``taichi_gcm.engine.memory``) measures bytes per particle, bond and bond point.
+``memory_layout`` (``taichi_gcm.verification.memory``) measures bytes per particle, bond and bond point.
 """
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import time
 from pathlib import Path
 
 from taichi_gcm.errors import GcmError, InputError
-from taichi_gcm.engine.memory import memory_layout
+from taichi_gcm.verification.memory import memory_layout
 from taichi_gcm.verification.cases import (CASES, ELASTIC, MODES, R, _row, case_critical_step,  # noqa: F401 (re-exported)
                               pair_critical_dt, pair_stiffness)
 
