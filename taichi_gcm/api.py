@@ -70,11 +70,11 @@ _POSITIONAL = ("assembly", "params")       # run_test(test, assembly, params, ou
 
 
 def run_test(test: str, assembly=None, params=None, out=None, **settings) -> "LabResult":
-    from taichi_gcm.labtests import settings as S
+    from taichi_gcm.labtests import settings as run_settings
     from taichi_gcm.runner.request import RunRequest
     if params is None:
-        params = S.setting("params").default
-    known = [s.name for s in S.SETTINGS if s.name not in _POSITIONAL]
+        params = run_settings.setting("params").default
+    known = [s.name for s in run_settings.SETTINGS if s.name not in _POSITIONAL]
     unknown = sorted(set(settings) - set(known))
     if unknown:
         raise InputError(f"run_test: unknown option(s) {', '.join(unknown)}; the options are "
@@ -88,11 +88,11 @@ def run_test(test: str, assembly=None, params=None, out=None, **settings) -> "La
     if out is not None and not str(out).strip():             # Path("") is ".": never the current directory
         raise InputError("run_test: out is empty: give a directory")
     request = RunRequest(test=test, params=params, assembly=None if assembly is None else str(assembly),
-                         **{k: v for k, v in settings.items() if S.setting(k).where == "request"})
-    run = {k: v for k, v in settings.items() if S.setting(k).where != "request"}
+                         **{k: v for k, v in settings.items() if run_settings.setting(k).where == "request"})
+    run = {k: v for k, v in settings.items() if run_settings.setting(k).where != "request"}
     run_dir = Path(out) if out is not None else default_run_dir(test, params)
     run_in_dir(request, run_dir, **run)
-    if run.get("render", S.setting("render").api_value):
+    if run.get("render", run_settings.setting("render").api_value):
         write_crack_maps(run_dir)
     return load_result(run_dir)
 
@@ -115,10 +115,10 @@ _RUN_TEST_TAIL = """
 def run_test_doc(table=None) -> str:
     """``run_test``'s docstring: its settings section from the record (labtests.settings)."""
     import textwrap
-    from taichi_gcm.labtests import settings as S
+    from taichi_gcm.labtests import settings as run_settings
     lines = []
-    for s in S.settings(table=table):
-        lines += textwrap.wrap(f"{s.name} : {S.describe(s, api=True)}", 96, initial_indent="    ",
+    for s in run_settings.settings(table=table):
+        lines += textwrap.wrap(f"{s.name} : {run_settings.describe(s, api=True)}", 96, initial_indent="    ",
                                subsequent_indent="        ")
     return _RUN_TEST_HEAD + "\n".join(lines) + "\n" + _RUN_TEST_TAIL
 
@@ -126,10 +126,10 @@ def run_test_doc(table=None) -> str:
 def run_test_signature(table=None):
     """``run_test``'s signature: test, assembly, params, out, then every other setting by keyword."""
     import inspect
-    from taichi_gcm.labtests import settings as S
+    from taichi_gcm.labtests import settings as run_settings
     P = inspect.Parameter
     params = [P("test", P.POSITIONAL_OR_KEYWORD, annotation=str)]
-    by = {s.name: s for s in S.settings(table=table)}
+    by = {s.name: s for s in run_settings.settings(table=table)}
     params += [P(n, P.POSITIONAL_OR_KEYWORD, default=by[n].api_value) for n in _POSITIONAL]
     params.append(P("out", P.POSITIONAL_OR_KEYWORD, default=None))
     params += [P(s.name, P.KEYWORD_ONLY, default=s.api_value) for s in by.values() if s.name not in _POSITIONAL]

@@ -6,7 +6,7 @@ automatic step on a free cluster, undamped energy and 3x the critical step."""
 import numpy as np
 import pytest
 
-from taichi_gcm.verification import suite as S
+from taichi_gcm.verification import suite
 from taichi_gcm.engine.builder import ModelBuilder
 from taichi_gcm.errors import InputError
 from taichi_gcm.engine.model import DYNAMIC, QUASI_STATIC
@@ -26,11 +26,11 @@ CASES = ["moduli", "radius_ratio", "near_coincident", "long_edges", "zero_dampin
 @pytest.mark.parametrize("mode", [QUASI_STATIC, DYNAMIC])
 @pytest.mark.parametrize("case", CASES)
 def test_small_case(case, mode):
-    assert_rows(S.CASES[case](mode, "small"))
+    assert_rows(suite.CASES[case](mode, "small"))
 
 
 def test_time_step_just_below_and_above_the_exact_critical_step():
-    rows = S.case_critical_step(DYNAMIC)
+    rows = suite.case_critical_step(DYNAMIC)
     assert_rows(rows)
     assert sum(r["outcome"].startswith("caught") for r in rows) == 2     # pcm and gcm5 at 1.02
     assert sum(r["outcome"] == "stable, correct" for r in rows) == 2     # and at 0.98
@@ -40,35 +40,35 @@ def test_exact_critical_step_is_above_the_automatic_bound():
     """The builder's automatic step (a lower bound) stays below the exact one."""
     for layout in ("pcm", "gcm5"):
         b = ModelBuilder()
-        b.add_particles([[0, 0, 0], [2 * S.R, 0, 0]], S.R, kind=[1, 0])
-        b.add_bonds([[0, 1]], S.ELASTIC, layout=layout)
+        b.add_particles([[0, 0, 0], [2 * suite.R, 0, 0]], suite.R, kind=[1, 0])
+        b.add_bonds([[0, 1]], suite.ELASTIC, layout=layout)
         m = b.finalize(mode=DYNAMIC, dt_safety=1.0)
-        assert m.dt < S.pair_critical_dt(S.ELASTIC, layout) < 2.5 * m.dt
+        assert m.dt < suite.pair_critical_dt(suite.ELASTIC, layout) < 2.5 * m.dt
 
 
 def test_pair_stiffness_matches_the_closed_forms():
-    Kmat = S.pair_stiffness(S.ELASTIC, "gcm5")
-    kn = S.ELASTIC.E_compression * np.pi * S.R ** 2 / (2 * S.R)
-    assert Kmat[0, 0] == pytest.approx(kn) and Kmat[1, 1] == pytest.approx(S.ELASTIC.eta * kn)
-    assert Kmat[3, 3] == pytest.approx(S.ELASTIC.eta * kn * S.R ** 2 * 0.8)     # twist, sum w r^2 = 0.8
+    Kmat = suite.pair_stiffness(suite.ELASTIC, "gcm5")
+    kn = suite.ELASTIC.E_compression * np.pi * suite.R ** 2 / (2 * suite.R)
+    assert Kmat[0, 0] == pytest.approx(kn) and Kmat[1, 1] == pytest.approx(suite.ELASTIC.eta * kn)
+    assert Kmat[3, 3] == pytest.approx(suite.ELASTIC.eta * kn * suite.R ** 2 * 0.8)     # twist, sum w r^2 = 0.8
     assert np.allclose(Kmat, Kmat.T)
 
 
 @pytest.mark.parametrize("safety", [0.0, 1.5, float("nan")])
 def test_dt_safety_outside_0_1_is_refused(safety):
     b = ModelBuilder()
-    b.add_particles([[0, 0, 0], [2 * S.R, 0, 0]], S.R)
-    b.add_bonds([[0, 1]], S.ELASTIC)
+    b.add_particles([[0, 0, 0], [2 * suite.R, 0, 0]], suite.R)
+    b.add_bonds([[0, 1]], suite.ELASTIC)
     with pytest.raises(InputError, match="dt_safety"):
         b.finalize(mode=DYNAMIC, dt_safety=safety)
 
 
 def test_suite_writes_json_and_markdown(tmp_path):
-    rows = S.run_suite(["critical_step"], out_dir=tmp_path, modes=(QUASI_STATIC,))
+    rows = suite.run_suite(["critical_step"], out_dir=tmp_path, modes=(QUASI_STATIC,))
     assert len(rows) == 1 and rows[0]["outcome"] == "n/a"
     import json
     doc = json.loads((tmp_path / "stability.json").read_text())
     assert doc["total"] == 1 and doc["memory"]["per_bond_point"] == pytest.approx(32.0)
     assert "| critical_step |" in (tmp_path / "stability.md").read_text()
     with pytest.raises(InputError, match="unknown stability case"):
-        S.run_suite(["nope"])
+        suite.run_suite(["nope"])

@@ -12,9 +12,9 @@ TARGET_FLAGS = {"E": "--E", "nu": "--nu", "q_u": "--qu", "sigma_t": "--sigma-t",
 
 def add_arguments(cal) -> None:
     """The ``calibrate`` flags."""
-    from taichi_gcm.studies.calibrate import CalibrationSettings as S
+    from taichi_gcm.studies.calibrate import CalibrationSettings
     from taichi_gcm.studies.calibrate_space import DEFAULT_FREE, PARAMETERS, TARGETS
-    d = S()
+    d = CalibrationSettings()
     cal.add_argument("--out", default="runs/calibrate")
     cal.add_argument("--overwrite", action="store_true", help="redo runs whose directory holds a finished run of "
                      "other settings (finished evaluations of the same settings are always reused)")

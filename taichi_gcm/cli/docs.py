@@ -24,12 +24,12 @@ def _cell(text) -> str:
 def settings_table(table=None) -> str:
     """The Markdown table: one row per setting, its keyword and flag, unit, default, tests,
     whether it changes a run's bits, what it does and why the default."""
-    from taichi_gcm.labtests import settings as S
+    from taichi_gcm.labtests import settings as run_settings
     rows = ["| setting (`run_test` keyword) | flag of `taichi-gcm run` | unit | default | tests | changes the "
             "result | what; why the default |", "|---|---|---|---|---|---|---|"]
-    for s in S.settings(table=table):
+    for s in run_settings.settings(table=table):
         default = s.default_words()
-        if s.api_default != S.SAME:
+        if s.api_default != run_settings.SAME:
             default += f" (`run_test`: {s.default_words(api=True)})"
         rows.append("| " + " | ".join(_cell(c) for c in (
             f"`{s.name}`", f"`{s.flag}`" + (" (also `resume`)" if s.resume else ""), s.unit or "-", default,

@@ -9,9 +9,9 @@ from taichi_gcm.cli.common import add_setting
 
 
 def add_arguments(p) -> None:
-    from taichi_gcm.labtests import settings as S
+    from taichi_gcm.labtests import settings as run_settings
     p.add_argument("run_dir", help="run directory of a run started with --checkpoint-every")
-    for s in S.settings():
+    for s in run_settings.settings():
         if s.resume == "own":
             add_setting(p, s, default=None, help_default="the run's own" + (
                 ", from its checkpoint" if s.where == "run" else
@@ -23,10 +23,10 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     from taichi_gcm.cli.run import report
     from taichi_gcm.engine.backend import env_threads, init
-    from taichi_gcm.labtests import settings as S
+    from taichi_gcm.labtests import settings as run_settings
     from taichi_gcm.runner.request import STOP_RULES, check_resume_dir, recorded_threads, resume_run
     from taichi_gcm.rundir.lock import locked
-    S.check(dict(threads=args.threads))
+    run_settings.check(dict(threads=args.threads))
     out = check_resume_dir(args.run_dir)
     with locked(out, note="resume"):                        # refused while another process writes it
         threads = args.threads

@@ -12,9 +12,9 @@ from taichi_gcm.labtests import LAB_TESTS
 
 
 def add_arguments(p) -> None:
-    from taichi_gcm.labtests import settings as S
+    from taichi_gcm.labtests import settings as run_settings
     p.add_argument("test", choices=tuple(LAB_TESTS))
-    for s in S.settings():
+    for s in run_settings.settings():
         add_setting(p, s)
     p.add_argument("--specimen", help="a specimen .toml file (same as --assembly FILE.toml)")
     p.add_argument("--out", default=None, help="run directory (default runs/<test>-<params>)")
@@ -22,16 +22,16 @@ def add_arguments(p) -> None:
 
 def run(args) -> int:
     from taichi_gcm.api import default_run_dir, run_in_dir
-    from taichi_gcm.labtests import settings as S
+    from taichi_gcm.labtests import settings as run_settings
     from taichi_gcm.runner.request import RunRequest
     if args.assembly and args.specimen:
         raise InputError("give either --assembly or --specimen, not both")
-    values = {s.name: getattr(args, s.name) for s in S.settings()}
+    values = {s.name: getattr(args, s.name) for s in run_settings.settings()}
     values["assembly"] = args.assembly or args.specimen
-    request = RunRequest(test=args.test, **{s.name: values[s.name] for s in S.settings("request")})
+    request = RunRequest(test=args.test, **{s.name: values[s.name] for s in run_settings.settings("request")})
     out = out_dir(args.out) if args.out is not None else default_run_dir(args.test, args.params)
     # one implementation with taichi_gcm.run_test: every input checked before Taichi or genesis
-    result = run_in_dir(request, out, **{s.name: values[s.name] for s in S.settings() if s.where != "request"})
+    result = run_in_dir(request, out, **{s.name: values[s.name] for s in run_settings.settings() if s.where != "request"})
     return report(args, out, result, f"{args.test} {request.params}")
 
 
