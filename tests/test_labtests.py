@@ -32,8 +32,16 @@ def read_history(path):
     return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
 
 
-def test_uniaxial_run_directory(tiny, tmp_path):
-    sc, res = run("uniaxial", tiny, tmp_path)
+@pytest.fixture(scope="module")
+def uniaxial_run(tiny, tmp_path_factory):
+    """The tiny uniaxial test with its run directory (shared: the triaxial test compares with it)."""
+    out = tmp_path_factory.mktemp("uniaxial")
+    sc, res = run("uniaxial", tiny, out)
+    return sc, res, out
+
+
+def test_uniaxial_run_directory(uniaxial_run):
+    sc, res, tmp_path = uniaxial_run
     assert res["status"] == "post-peak"
     for key in ("E_GPa", "nu", "peak_MPa", "n_particles", "n_bonds", "points_per_bond", "steps", "wall_s",
                 "cracks_tension", "cracks_shear"):
@@ -64,8 +72,8 @@ def test_uniaxial_run_directory(tiny, tmp_path):
     assert np.polyfit(e[: ipk + 1][sel], s[: ipk + 1][sel], 1)[0] / 1e3 == pytest.approx(res["E_GPa"], rel=1e-6)
 
 
-def test_triaxial_holds_the_confinement_and_is_stronger(tiny, tmp_path):
-    _, uni = run("uniaxial", tiny)
+def test_triaxial_holds_the_confinement_and_is_stronger(tiny, tmp_path, uniaxial_run):
+    _, uni, _ = uniaxial_run
     sc, tri = run("triaxial", tiny, tmp_path, confinement=10e6)
     h = read_history(tmp_path / "history.csv")
     pre = h["axial_stress_MPa"] < 0.9 * h["axial_stress_MPa"].max()

@@ -1,6 +1,8 @@
 """Storage of the hot arrays (fields.py, "Storage"): the same scene run with its hot arrays
 in ti.ndarrays and in Taichi fields gives the same bits, through walls, contacts, cracks,
 rebuilds and a checkpoint restore; the automatic choice follows the scene's size."""
+import gc
+
 import numpy as np
 import pytest
 
@@ -55,9 +57,15 @@ def test_fields_and_ndarrays_give_the_same_bits(tiny, layout):
 
 
 def test_checkpoint_of_a_fields_run_restores_bit_for_bit(tiny):
+    # the scenes of the tests before give their fields back (model.to_fields: a free list) and
+    # ``whole`` is dropped before ``first`` is built: two sets of fields for three runs (each
+    # new set compiles the kernels again), the two that the test after this one reuses
+    gc.collect()
     _, whole = uniaxial(tiny, "fields")
     whole.step(500)
     expected = snapshot(whole)
+    del whole
+    gc.collect()
 
     _, first = uniaxial(tiny, "fields")
     first.step(300)

@@ -108,7 +108,9 @@ def test_dynamic_time_step_allows_for_stiff_walls(factor):
     stiffer than the platens would otherwise make the centred differences unstable),
     and the bounce gives back the kinetic energy it took (elastic wall)."""
     b = ModelBuilder()
-    b.add_particles([[0.0, 0.0, 1.02 * R], [0.0, 0.0, 3.02 * R]], R)
+    # 0.002 R from the wall: ~270 (factor 30: ~1,200) steps of flight before the contact (was
+    # 0.02 R, 10 times as many: the contact, and the bounce the test is about, are the same)
+    b.add_particles([[0.0, 0.0, 1.002 * R], [0.0, 0.0, 3.002 * R]], R)
     b.add_bonds([[0, 1]], A1)
     b.add_wall((0, 0, 0), (0, 0, 1), stiffness_factor=factor)
     model = b.finalize(mode="dynamic", alpha=0.0)
@@ -118,7 +120,7 @@ def test_dynamic_time_step_allows_for_stiff_walls(factor):
     v0 = 0.05                                                          # m/s towards the wall
     sv.state.set_velocity([0, 1], [[0, 0, -v0], [0, 0, -v0]])
     ke0 = sv.kinetic_energy()
-    gap_steps = int(0.02 * R / (v0 * model.dt))                        # steps to reach the wall
+    gap_steps = int(0.002 * R / (v0 * model.dt))                       # steps to reach the wall
     sv.step(3 * gap_steps)
     v = sv.state.velocities()
     assert np.all(v[:, 2] > 0)                                          # it bounced
