@@ -8,7 +8,7 @@ from pathlib import Path
 
 from taichi_gcm.genesis.assembly import Assembly
 from taichi_gcm.errors import InputError
-from taichi_gcm.labtests import lab_test
+from taichi_gcm.labtests import LAB_TESTS, lab_test
 from taichi_gcm.errors import SettingError
 from taichi_gcm.labtests import settings as run_settings
 from taichi_gcm.materials import SET_ASSEMBLY, Material, parameter_set
@@ -101,6 +101,12 @@ def check_request(req: RunRequest, checkpoint_every: int | None = None) -> Check
         raise InputError(f"unknown test {req.test!r}; use one of {', '.join(TESTS)}")
     for s in run_settings.settings("request"):                  # each by its record: type and range
         s.validate(getattr(req, s.name))
+    if req.confinement_MPa != 0 and not lab_test(req.test).membrane:
+        # checked on the value as given: in Pa a subnormal one may flush to 0 (Taichi's CPU
+        # kernels leave the x86 flush-to-zero mode on in the thread that launched them)
+        confined = ", ".join(t.name for t in LAB_TESTS.values() if t.membrane)
+        raise SettingError(f"a {{0}} is only applied in the {confined} test, not the {req.test} test "
+                           f"(got {req.confinement_MPa:g} MPa)", "confinement_MPa")
     material = resolve_material(req.params)
     points = len(parse_layout(req.layout))
     if checkpoint_every is not None:
