@@ -260,7 +260,7 @@ def test_every_piece_of_run_state_is_checkpointed_or_derived(tiny):
     sv.set_wall_geometry(sc.membrane[:1], half1=[1e-3])                # a membrane that follows
     assert {f"solver/{k}" for k in C.WALL_GEOMETRY} <= set(C.solver_arrays(sv)[0])
     driver = Driver(sc, sv, LoadSettings(confinement=1e6), HistoryWriter(None), None, {})
-    derived = {"sc", "sv", "ld", "hist", "bar", "stop", "ckpt", "snapshots", "t0", "elapsed_before", "radius", "area", "lab",
+    derived = {"scene", "solver", "settings", "hist", "bar", "stop", "ckpt", "snapshots", "t0", "elapsed_before", "radius", "area", "lab",
                "rate", "follows", "gauge", "adaptive", "energy",
                "logs"}                    # their rows are stored as driver/<name>_rows
     assert set(vars(driver)) == derived | set(Driver.SCALARS) | set(Driver.ARRAYS)
